@@ -1,0 +1,2 @@
+//! Builds the .fmu archives of the project's FMUs.
+#![deny(missing_docs)]

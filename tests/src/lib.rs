@@ -1,0 +1,2 @@
+//! Cross-crate property tests and shared proptest strategies.
+#![deny(missing_docs)]

@@ -1,0 +1,2 @@
+//! Verification reports that reproduce the paper's experiment.
+#![deny(missing_docs)]
