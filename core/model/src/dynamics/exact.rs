@@ -1,0 +1,161 @@
+//! Exact rigid-body dynamics of the 4-RRR mechanism in task-space coordinates X.
+//!
+//! X is a minimal set of coordinates (each chain's working mode fixes its joints), so
+//! Lagrange's equations in X hold with the actuator power tau . qdot = (Jm^T tau) . Xdot as
+//! the generalised force. Every body is planar, so Newton-Euler needs no gyroscopic term and
+//! the body's contribution is J_b^T M_b (J_b Xddot + Jdot_b Xdot):
+//! - crank i (about its motor axis, with the rotor): J = row i of Jm;
+//! - coupler i: centre of mass C_i = B_i + c2 u(phi_i) with
+//!   J_C = L1 E u(q_i) jq_i + c2 E u(phi_i) jphi_i, and rotation J = jphi_i;
+//! - plate: identity.
+//!
+//! M(X) = sum J_b^T M_b J_b and h(X, Xdot) = sum J_b^T M_b (Jdot_b Xdot).
+
+use nalgebra::Matrix2x3;
+
+use super::{check_acceleration, check_torque, distribute_wrench};
+use crate::data::Data;
+use crate::error::Error;
+use crate::kinematics::perp;
+use crate::params::Model;
+use crate::types::{Joints, Planar, Pose, TaskMatrix, NUM_CHAINS};
+
+/// M(X), h(X, Xdot) and g(X) at the pose and rate of a [`Data`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskDynamics {
+    /// Task-space mass matrix M(X) [kg, kg, kg m^2 on the diagonal], symmetric positive
+    /// definite.
+    pub mass: TaskMatrix,
+    /// Velocity-product wrench h(X, Xdot) [N, N, N m].
+    pub coriolis: Pose,
+    /// Wrench that holds the mechanism against gravity, g(X) [N, N, N m].
+    pub gravity: Pose,
+}
+
+impl TaskDynamics {
+    /// Evaluates M, h and g; `data` must have been updated at the pose and rate.
+    pub fn compute(model: &Model, data: &Data) -> Self {
+        let gvec = Planar::new(model.gravity[0], model.gravity[1]);
+        let mut mass = TaskMatrix::zeros();
+        let mut coriolis = Pose::zeros();
+        let mut gravity = Pose::zeros();
+        for i in 0..NUM_CHAINS {
+            let cs = &data.chains[i];
+            let chain = &model.chains[i];
+            let (l1, c2) = (chain.crank.length, chain.coupler.com);
+            let crank_inertia = chain.crank.inertia + model.drive.rotor_inertia;
+            let e1 = perp(&cs.crank_dir);
+            let e2 = perp(&cs.coupler_dir);
+
+            // Crank: pure rotation about the motor axis.
+            mass += cs.jq.transpose() * cs.jq * crank_inertia;
+            coriolis += cs.jq.transpose() * (crank_inertia * cs.qddot_bias);
+            gravity -= cs.jq.transpose() * (chain.crank.mass * chain.crank.com * e1.dot(&gvec));
+
+            // Coupler translation of its centre of mass.
+            let jc: Matrix2x3<f64> = e1 * cs.jq * l1 + e2 * cs.jphi * c2;
+            let acc_bias = e1 * (l1 * cs.qddot_bias) - cs.crank_dir * (l1 * cs.qdot * cs.qdot)
+                + e2 * (c2 * cs.phiddot_bias)
+                - cs.coupler_dir * (c2 * cs.phidot * cs.phidot);
+            let m2 = chain.coupler.mass;
+            mass += jc.transpose() * jc * m2;
+            coriolis += jc.transpose() * acc_bias * m2;
+            gravity -= jc.transpose() * gvec * m2;
+
+            // Coupler rotation.
+            let i2 = chain.coupler.inertia;
+            mass += cs.jphi.transpose() * cs.jphi * i2;
+            coriolis += cs.jphi.transpose() * (i2 * cs.phiddot_bias);
+        }
+        let mp = model.plate.mass;
+        mass[(0, 0)] += mp;
+        mass[(1, 1)] += mp;
+        mass[(2, 2)] += model.plate.inertia;
+        gravity.x -= mp * gvec.x;
+        gravity.y -= mp * gvec.y;
+        TaskDynamics {
+            mass,
+            coriolis,
+            gravity,
+        }
+    }
+
+    /// The wrench the actuators must exert on the plate for `xddot`, excluding friction:
+    /// M Xddot + h + g [N, N, N m].
+    pub fn wrench(&self, xddot: &Pose) -> Pose {
+        self.mass * xddot + self.coriolis + self.gravity
+    }
+}
+
+/// Joint friction torque tau_f(qdot) [N m], viscous plus smoothed Coulomb; the motors must
+/// supply it on top of the rigid-body torque.
+pub fn friction_torque(model: &Model, qdot: &Joints) -> Joints {
+    let d = &model.drive;
+    qdot.map(|w| d.viscous_friction * w + d.coulomb_friction * libm::tanh(w / d.coulomb_smoothing))
+}
+
+/// Exact inverse dynamics, minimum-norm: tau = Jm (Jm^T Jm)^-1 (M Xddot + h + g) + R tau_f
+/// [N m], with R the projector onto the range of Jm. `data` holds X and Xdot; `xddot` is
+/// [m/s^2, m/s^2, rad/s^2].
+pub fn inverse_dynamics(model: &Model, data: &Data, xddot: &Pose) -> Result<Joints, Error> {
+    check_acceleration(xddot)?;
+    let dynamics = TaskDynamics::compute(model, data);
+    let friction = data.plate_wrench(&friction_torque(model, &data.qdot));
+    distribute_wrench(&data.jm, &(dynamics.wrench(xddot) + friction))
+}
+
+/// The minimum-norm torque for a given wrench requirement; see [`distribute_wrench`].
+pub fn min_norm_torque(data: &Data, wrench: &Pose) -> Result<Joints, Error> {
+    distribute_wrench(&data.jm, wrench)
+}
+
+/// Exact forward dynamics: Xddot = M^-1 (Jm^T (tau - tau_f) - h - g) [m/s^2, m/s^2, rad/s^2]
+/// for joint torques `tau` [N m] at the pose and rate of `data`.
+pub fn forward_dynamics(model: &Model, data: &Data, tau: &Joints) -> Result<Pose, Error> {
+    check_torque(tau)?;
+    let dynamics = TaskDynamics::compute(model, data);
+    let net = data.plate_wrench(&(tau - friction_torque(model, &data.qdot)))
+        - dynamics.coriolis
+        - dynamics.gravity;
+    Ok(dynamics
+        .mass
+        .cholesky()
+        .ok_or(Error::ParallelSingularity)?
+        .solve(&net))
+}
+
+/// Kinetic energy [J] at the pose and rate of `data`, summed body by body (independently
+/// of M, so that 1/2 Xdot^T M Xdot can be checked against it).
+pub fn kinetic_energy(model: &Model, data: &Data) -> f64 {
+    let mut t = 0.0;
+    for i in 0..NUM_CHAINS {
+        let cs = &data.chains[i];
+        let chain = &model.chains[i];
+        let crank_inertia = chain.crank.inertia + model.drive.rotor_inertia;
+        let com_rate = perp(&cs.crank_dir) * (chain.crank.length * cs.qdot)
+            + perp(&cs.coupler_dir) * (chain.coupler.com * cs.phidot);
+        t += crank_inertia * cs.qdot * cs.qdot
+            + chain.coupler.mass * com_rate.norm_squared()
+            + chain.coupler.inertia * cs.phidot * cs.phidot;
+    }
+    let r = data.rate;
+    t += model.plate.mass * (r.x * r.x + r.y * r.y) + model.plate.inertia * r.z * r.z;
+    0.5 * t
+}
+
+/// Gravitational potential energy [J] at the pose of `data`, zero with all centres of mass
+/// at the origin.
+pub fn potential_energy(model: &Model, data: &Data) -> f64 {
+    let gvec = Planar::new(model.gravity[0], model.gravity[1]);
+    let mut v = -model.plate.mass * gvec.dot(&Planar::new(data.pose.x, data.pose.y));
+    for i in 0..NUM_CHAINS {
+        let cs = &data.chains[i];
+        let chain = &model.chains[i];
+        let base = Planar::new(chain.base[0], chain.base[1]);
+        let crank_com = base + cs.crank_dir * chain.crank.com;
+        let coupler_com =
+            base + cs.crank_dir * chain.crank.length + cs.coupler_dir * chain.coupler.com;
+        v -= chain.crank.mass * gvec.dot(&crank_com) + chain.coupler.mass * gvec.dot(&coupler_com);
+    }
+    v
+}

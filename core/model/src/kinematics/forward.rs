@@ -1,0 +1,154 @@
+//! Forward kinematics q -> X from the four measured crank angles.
+//!
+//! The robot is redundantly actuated, so four angles over-determine three pose coordinates.
+//! With the elbows B_i(q_i) known, each chain says |P_i(X) - B_i| = L2_i; the solver
+//! minimises the sum of squares of g_i(X) = |P_i(X) - B_i| - L2_i (metres) by Gauss-Newton,
+//! warm-started from a guess (the previous pose in a control loop). Its Jacobian is
+//! dg_i/dX = n_i^T [I2 | E r_i], n_i the unit coupler direction. On consistent data the
+//! residual converges to zero quadratically; the RMS residual left over measures how
+//! inconsistent the encoders are.
+
+use nalgebra::{Matrix4x3, Vector4};
+
+use super::inverse::chain_position;
+use super::{perp, unit, wrap_angle};
+use crate::error::Error;
+use crate::params::Model;
+use crate::tolerances::{FK_MAX_ITERATIONS, FK_RESIDUAL_LIMIT, FK_STEP_TOLERANCE};
+use crate::types::{Joints, Planar, Pose, NUM_CHAINS};
+
+/// Options of [`forward_kinematics`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FkOptions {
+    /// Iteration cap. Default [`FK_MAX_ITERATIONS`].
+    pub max_iterations: usize,
+    /// Step size that counts as converged [m]. Default [`FK_STEP_TOLERANCE`].
+    pub step_tolerance: f64,
+    /// RMS coupler-length residual above which the measurement is refused [m].
+    /// Default [`FK_RESIDUAL_LIMIT`].
+    pub residual_limit: f64,
+}
+
+impl Default for FkOptions {
+    fn default() -> Self {
+        FkOptions {
+            max_iterations: FK_MAX_ITERATIONS,
+            step_tolerance: FK_STEP_TOLERANCE,
+            residual_limit: FK_RESIDUAL_LIMIT,
+        }
+    }
+}
+
+/// A forward-kinematics result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FkSolution {
+    /// The pose [m, m, rad].
+    pub pose: Pose,
+    /// RMS of the coupler-length errors at the pose [m]; ~1e-16 on consistent data.
+    pub residual: f64,
+    /// Gauss-Newton iterations used.
+    pub iterations: usize,
+}
+
+/// Solves q [rad] -> X, starting from `guess` [m, m, rad].
+///
+/// Errors: non-finite input, no convergence, a residual above `options.residual_limit`, or a
+/// solution in which some chain is not in its working mode (a far-off guess can converge to
+/// another assembly).
+pub fn forward_kinematics(
+    model: &Model,
+    q: &Joints,
+    guess: &Pose,
+    options: &FkOptions,
+) -> Result<FkSolution, Error> {
+    if !q.iter().all(|v| v.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "joint angles q",
+        });
+    }
+    if !guess.iter().all(|v| v.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "forward-kinematics guess",
+        });
+    }
+    let mut elbows = [Planar::zeros(); NUM_CHAINS];
+    for (i, elbow) in elbows.iter_mut().enumerate() {
+        let c = &model.chains[i];
+        *elbow = Planar::new(c.base[0], c.base[1]) + unit(q[i]) * c.crank.length;
+    }
+    let ell = model.characteristic_length;
+    let mut x = *guess;
+    let mut last_step = f64::INFINITY;
+    let mut iterations = 0;
+    let mut converged = false;
+    while iterations < options.max_iterations {
+        iterations += 1;
+        let (g, jac) = residual_and_jacobian(model, &elbows, &x);
+        // Gauss-Newton on the normal equations (3 x 3, SPD away from parallel singularities).
+        let jtj = jac.transpose() * jac;
+        let rhs = jac.transpose() * g;
+        let step = jtj.cholesky().ok_or(Error::ParallelSingularity)?.solve(&rhs);
+        x -= step;
+        last_step = libm::hypot(libm::hypot(step.x, step.y), step.z * ell);
+        if !last_step.is_finite() {
+            break;
+        }
+        if last_step <= options.step_tolerance {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return Err(Error::ForwardKinematicsDiverged {
+            iterations,
+            last_step,
+        });
+    }
+    let (g, _) = residual_and_jacobian(model, &elbows, &x);
+    let residual = libm::sqrt(g.norm_squared() / NUM_CHAINS as f64);
+    if residual > options.residual_limit {
+        return Err(Error::InconsistentMeasurement {
+            residual,
+            limit: options.residual_limit,
+        });
+    }
+    // Same elbows, but reached through the chain's own working mode? IK must give q back.
+    for i in 0..NUM_CHAINS {
+        let back = chain_position(model, i, &x).map_err(|_| Error::WrongWorkingMode { chain: i })?;
+        // The angle tolerance follows from the residual: a length error e moves the crank
+        // by about e / L1; 1e3 covers the conditioning of the chain.
+        let tol = 1e-6 + 1e3 * residual / model.chains[i].crank.length;
+        if wrap_angle(back.q - q[i]).abs() > tol {
+            return Err(Error::WrongWorkingMode { chain: i });
+        }
+    }
+    x.z = wrap_angle(x.z);
+    Ok(FkSolution {
+        pose: x,
+        residual,
+        iterations,
+    })
+}
+
+fn residual_and_jacobian(
+    model: &Model,
+    elbows: &[Planar; NUM_CHAINS],
+    x: &Pose,
+) -> (Vector4<f64>, Matrix4x3<f64>) {
+    let (s, c) = (libm::sin(x.z), libm::cos(x.z));
+    let mut g = Vector4::zeros();
+    let mut jac = Matrix4x3::zeros();
+    for i in 0..NUM_CHAINS {
+        let chain = &model.chains[i];
+        let p = chain.attachment;
+        let r = Planar::new(c * p[0] - s * p[1], s * p[0] + c * p[1]);
+        let coupler = Planar::new(x.x, x.y) + r - elbows[i];
+        let len = coupler.norm();
+        g[i] = len - chain.coupler.length;
+        let n = if len > 0.0 { coupler / len } else { Planar::zeros() };
+        jac[(i, 0)] = n.x;
+        jac[(i, 1)] = n.y;
+        jac[(i, 2)] = n.dot(&perp(&r));
+    }
+    (g, jac)
+}

@@ -1,0 +1,136 @@
+//! Inverse kinematics X -> q, the inverse Jacobian Jm and the velocity product Jmdot Xdot.
+//!
+//! Chain i: tip P_i = [x, y] + R(theta) p_i, elbow B_i = A_i + L1 u(q_i), coupler
+//! P_i - B_i = L2 u(phi_i). Differentiating the coupler closure and projecting on u(phi_i)
+//! and on u(q_i) eliminates the passive rate and gives, with s_i = sin(phi_i - q_i):
+//! - qdot_i   =  u(phi_i) . Pdot_i / (L1 s_i)
+//! - phidot_i = -u(q_i)   . Pdot_i / (L2 s_i)
+//! - qddot_i   = ( u(phi_i) . Pddot_i + L1 qdot_i^2 cos(phi_i - q_i) + L2 phidot_i^2) / (L1 s_i)
+//! - phiddot_i = -( u(q_i) . Pddot_i + L1 qdot_i^2 + L2 phidot_i^2 cos(phi_i - q_i)) / (L2 s_i)
+//!
+//! where Pdot_i = v + thetadot E r_i and Pddot_i = a + thetaddot E r_i - thetadot^2 r_i.
+//! The velocity products (`*_bias`) are these accelerations with Xddot = 0.
+
+use nalgebra::RowVector3;
+
+use super::{perp, unit, wrap_angle};
+use crate::data::{ChainState, Data};
+use crate::error::Error;
+use crate::params::Model;
+use crate::tolerances::SERIAL_SINGULARITY;
+use crate::types::{Joints, Planar, Pose, NUM_CHAINS};
+
+/// Position-level solution of one chain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChainPosition {
+    /// Crank angle, wrapped to (-pi, pi] [rad].
+    pub q: f64,
+    /// Coupler angle [rad].
+    pub phi: f64,
+    /// Tip offset R(theta) p_i in the base frame [m].
+    pub tip_offset: Planar,
+}
+
+/// Inverse kinematics of chain `chain` (0-based) at pose `x` [m, m, rad].
+pub fn chain_position(model: &Model, chain: usize, x: &Pose) -> Result<ChainPosition, Error> {
+    let c = &model.chains[chain];
+    let (l1, l2) = (c.crank.length, c.coupler.length);
+    let (s, co) = (libm::sin(x.z), libm::cos(x.z));
+    let p = c.attachment;
+    let tip_offset = Planar::new(co * p[0] - s * p[1], s * p[0] + co * p[1]);
+    let tip = Planar::new(x.x, x.y) + tip_offset;
+    let d = tip - Planar::new(c.base[0], c.base[1]);
+    let rho = d.norm();
+    let cos_arg = (l1 * l1 + rho * rho - l2 * l2) / (2.0 * l1 * rho);
+    // NaN fails this test too, so a non-finite pose is refused here.
+    if !(-1.0..=1.0).contains(&cos_arg) {
+        return Err(Error::Unreachable {
+            chain,
+            pose: *x,
+            distance: rho,
+        });
+    }
+    let q = wrap_angle(libm::atan2(d.y, d.x) + c.elbow.sign() * libm::acos(cos_arg));
+    let elbow = Planar::new(c.base[0], c.base[1]) + unit(q) * l1;
+    let coupler = tip - elbow;
+    let phi = libm::atan2(coupler.y, coupler.x);
+    Ok(ChainPosition { q, phi, tip_offset })
+}
+
+/// Inverse kinematics q = IK(X) for the four chains [rad].
+pub fn inverse_kinematics(model: &Model, x: &Pose) -> Result<Joints, Error> {
+    let mut q = Joints::zeros();
+    for i in 0..NUM_CHAINS {
+        q[i] = chain_position(model, i, x)?.q;
+    }
+    Ok(q)
+}
+
+impl Data {
+    /// Evaluates the kinematics at pose `x` [m, m, rad] and rate `xdot` [m/s, m/s, rad/s]:
+    /// q, Jm, qdot, Jmdot Xdot and the per-chain coupler quantities that the dynamics use.
+    ///
+    /// Fails if a chain cannot reach the pose or is within
+    /// [`SERIAL_SINGULARITY`] of a serial singularity; the workspace is then unchanged in
+    /// its meaning only up to the failing chain, so do not read it after an error.
+    pub fn update(&mut self, model: &Model, x: &Pose, xdot: &Pose) -> Result<(), Error> {
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFinite { what: "pose X" });
+        }
+        if !xdot.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFinite { what: "rate Xdot" });
+        }
+        let v = Planar::new(xdot.x, xdot.y);
+        let w = xdot.z;
+        for i in 0..NUM_CHAINS {
+            let pos = chain_position(model, i, x)?;
+            let c = &model.chains[i];
+            let (l1, l2) = (c.crank.length, c.coupler.length);
+            let uq = unit(pos.q);
+            let uphi = unit(pos.phi);
+            let s = libm::sin(pos.phi - pos.q);
+            if s.abs() < SERIAL_SINGULARITY {
+                return Err(Error::SerialSingularity {
+                    chain: i,
+                    transmission: s.abs(),
+                });
+            }
+            let cos_rel = libm::cos(pos.phi - pos.q);
+            let r = pos.tip_offset;
+            let er = perp(&r);
+            // d(Pdot_i)/d(Xdot) = [I2 | E r]; project it on u(phi) and u(q).
+            let jq = RowVector3::new(uphi.x, uphi.y, uphi.dot(&er)) / (l1 * s);
+            let jphi = -RowVector3::new(uq.x, uq.y, uq.dot(&er)) / (l2 * s);
+            let tip_rate = v + er * w;
+            let qdot = uphi.dot(&tip_rate) / (l1 * s);
+            let phidot = -uq.dot(&tip_rate) / (l2 * s);
+            // Tip acceleration with Xddot = 0 is the centripetal -thetadot^2 r.
+            let tip_acc = -r * (w * w);
+            let qddot_bias =
+                (uphi.dot(&tip_acc) + l1 * qdot * qdot * cos_rel + l2 * phidot * phidot) / (l1 * s);
+            let phiddot_bias =
+                -(uq.dot(&tip_acc) + l1 * qdot * qdot + l2 * phidot * phidot * cos_rel) / (l2 * s);
+            self.chains[i] = ChainState {
+                q: pos.q,
+                phi: pos.phi,
+                crank_dir: uq,
+                coupler_dir: uphi,
+                tip_offset: r,
+                transmission: s,
+                jq,
+                jphi,
+                qdot,
+                phidot,
+                qddot_bias,
+                phiddot_bias,
+            };
+            self.jm.set_row(i, &jq);
+            self.q[i] = pos.q;
+            self.qdot[i] = qdot;
+            self.jmdot_xdot[i] = qddot_bias;
+        }
+        self.pose = *x;
+        self.rate = *xdot;
+        Ok(())
+    }
+}

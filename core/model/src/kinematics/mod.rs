@@ -1,0 +1,33 @@
+//! Kinematics of the 4-RRR mechanism: inverse kinematics with Jm and Jmdot Xdot
+//! ([`inverse`]), forward kinematics from the four measured angles ([`forward`]) and the
+//! distance to singularities ([`singularity`]).
+
+pub mod forward;
+pub mod inverse;
+pub mod singularity;
+
+pub use forward::{forward_kinematics, FkOptions, FkSolution};
+pub use inverse::{chain_position, inverse_kinematics, ChainPosition};
+pub use singularity::{singularity_margins, SingularityMargins};
+
+use crate::types::Planar;
+
+/// u(a) = (cos a, sin a).
+pub(crate) fn unit(angle: f64) -> Planar {
+    Planar::new(libm::cos(angle), libm::sin(angle))
+}
+
+/// The planar vector turned by +90 degrees (E v in the derivation).
+pub(crate) fn perp(v: &Planar) -> Planar {
+    Planar::new(-v.y, v.x)
+}
+
+/// Wraps an angle to (-pi, pi].
+pub fn wrap_angle(angle: f64) -> f64 {
+    use core::f64::consts::PI;
+    let mut a = libm::remainder(angle, 2.0 * PI);
+    if a <= -PI {
+        a += 2.0 * PI;
+    }
+    a
+}

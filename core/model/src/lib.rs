@@ -1,0 +1,41 @@
+//! Model of the Dual-V, a planar 3-dof parallel manipulator with four actuated RRR chains
+//! (one actuator more than its degrees of freedom).
+//!
+//! - [`params`]: the parameter set ([`Model`]), its validation and loading.
+//! - [`kinematics`]: inverse kinematics, Jm and Jmdot Xdot, forward kinematics from four
+//!   measured angles, singularity margins.
+//! - [`dynamics`]: the exact rigid-body model and the paper's model, eq. (1)-(3).
+//! - [`Data`]: the preallocated workspace that a real-time caller updates each tick.
+//!
+//! The crate is `no_std` without the `std` feature (which only adds file loading); nothing in
+//! it allocates.
+//!
+//! ```
+//! use dualv_model::{Data, Model, Pose, dynamics};
+//! let model = Model::dual_v();
+//! let mut data = Data::new();
+//! data.update(&model, &Pose::new(0.0, 0.02, 0.0), &Pose::new(0.1, 0.0, 0.0)).unwrap();
+//! let tau = dynamics::inverse_dynamics(&model, &data, &Pose::new(1.0, 0.0, 0.0)).unwrap();
+//! assert!(tau.iter().all(|t| t.abs() < model.drive.torque_limit));
+//! ```
+#![cfg_attr(not(feature = "std"), no_std)]
+#![deny(missing_docs)]
+
+pub mod data;
+pub mod dynamics;
+pub mod error;
+pub mod kinematics;
+pub mod params;
+pub mod tolerances;
+pub mod types;
+
+pub use data::{ChainState, Data};
+pub use error::{Error, ParamField};
+pub use kinematics::{
+    forward_kinematics, inverse_kinematics, singularity_margins, wrap_angle, FkOptions,
+    FkSolution, SingularityMargins,
+};
+#[cfg(feature = "std")]
+pub use params::LoadError;
+pub use params::{Chain, Coupler, Crank, Drive, Elbow, Model, Plate};
+pub use types::{InverseJacobian, Joints, Planar, Pose, TaskMatrix, NUM_CHAINS};
