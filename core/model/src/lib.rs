@@ -32,8 +32,8 @@ pub mod types;
 pub use data::{ChainState, Data};
 pub use error::{Error, ParamField};
 pub use kinematics::{
-    forward_kinematics, inverse_kinematics, singularity_margins, wrap_angle, FkOptions,
-    FkSolution, SingularityMargins,
+    forward_kinematics, inverse_kinematics, singularity_margins, wrap_angle, FkOptions, FkSolution,
+    SingularityMargins,
 };
 #[cfg(feature = "std")]
 pub use params::LoadError;

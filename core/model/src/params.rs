@@ -215,13 +215,29 @@ impl Model {
         positive(self.plate.mass, ParamField::PlateMass, None)?;
         non_negative(self.plate.inertia, ParamField::PlateInertia, None)?;
         non_negative(self.drive.rotor_inertia, ParamField::RotorInertia, None)?;
-        non_negative(self.drive.viscous_friction, ParamField::ViscousFriction, None)?;
-        non_negative(self.drive.coulomb_friction, ParamField::CoulombFriction, None)?;
-        positive(self.drive.coulomb_smoothing, ParamField::CoulombSmoothing, None)?;
+        non_negative(
+            self.drive.viscous_friction,
+            ParamField::ViscousFriction,
+            None,
+        )?;
+        non_negative(
+            self.drive.coulomb_friction,
+            ParamField::CoulombFriction,
+            None,
+        )?;
+        positive(
+            self.drive.coulomb_smoothing,
+            ParamField::CoulombSmoothing,
+            None,
+        )?;
         positive(self.drive.torque_limit, ParamField::TorqueLimit, None)?;
         finite_all(&self.gravity, ParamField::Gravity, None)?;
         finite_all(&self.home, ParamField::Home, None)?;
-        positive(self.characteristic_length, ParamField::CharacteristicLength, None)?;
+        positive(
+            self.characteristic_length,
+            ParamField::CharacteristicLength,
+            None,
+        )?;
         let home = self.home_pose();
         for i in 0..NUM_CHAINS {
             chain_position(self, i, &home).map_err(|_| Error::HomeUnreachable { chain: i })?;
@@ -339,7 +355,10 @@ mod load {
                 path: path.to_path_buf(),
                 source,
             })?;
-            if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
+            if path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+            {
                 Self::from_json_str(&text)
             } else {
                 Self::from_toml_str(&text)

@@ -22,8 +22,8 @@
 //! projection of the sum onto the range of Jm equals the exact minimum-norm torque; without
 //! tau_3 the model is the two-mass approximation the paper starts from.
 
-use super::exact::friction_torque;
 use super::check_acceleration;
+use super::exact::friction_torque;
 use crate::data::Data;
 use crate::error::Error;
 use crate::kinematics::perp;

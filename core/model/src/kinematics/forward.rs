@@ -87,7 +87,10 @@ pub fn forward_kinematics(
         // Gauss-Newton on the normal equations (3 x 3, SPD away from parallel singularities).
         let jtj = jac.transpose() * jac;
         let rhs = jac.transpose() * g;
-        let step = jtj.cholesky().ok_or(Error::ParallelSingularity)?.solve(&rhs);
+        let step = jtj
+            .cholesky()
+            .ok_or(Error::ParallelSingularity)?
+            .solve(&rhs);
         x -= step;
         last_step = libm::hypot(libm::hypot(step.x, step.y), step.z * ell);
         if !last_step.is_finite() {
@@ -114,7 +117,8 @@ pub fn forward_kinematics(
     }
     // Same elbows, but reached through the chain's own working mode? IK must give q back.
     for i in 0..NUM_CHAINS {
-        let back = chain_position(model, i, &x).map_err(|_| Error::WrongWorkingMode { chain: i })?;
+        let back =
+            chain_position(model, i, &x).map_err(|_| Error::WrongWorkingMode { chain: i })?;
         // The angle tolerance follows from the residual: a length error e moves the crank
         // by about e / L1; 1e3 covers the conditioning of the chain.
         let tol = 1e-6 + 1e3 * residual / model.chains[i].crank.length;
@@ -145,7 +149,11 @@ fn residual_and_jacobian(
         let coupler = Planar::new(x.x, x.y) + r - elbows[i];
         let len = coupler.norm();
         g[i] = len - chain.coupler.length;
-        let n = if len > 0.0 { coupler / len } else { Planar::zeros() };
+        let n = if len > 0.0 {
+            coupler / len
+        } else {
+            Planar::zeros()
+        };
         jac[(i, 0)] = n.x;
         jac[(i, 1)] = n.y;
         jac[(i, 2)] = n.dot(&perp(&r));

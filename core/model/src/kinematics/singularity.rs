@@ -28,7 +28,10 @@ pub struct SingularityMargins {
 impl SingularityMargins {
     /// The smallest transmission of the four chains.
     pub fn worst_transmission(&self) -> f64 {
-        self.transmission.iter().copied().fold(f64::INFINITY, f64::min)
+        self.transmission
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Condition number of the homogenised Jm.

@@ -1,0 +1,95 @@
+//! Bad inputs to the kinematics get clear errors, never a panic or a silent NaN.
+
+use dualv_model::{
+    forward_kinematics, inverse_kinematics, Data, Error, FkOptions, Joints, Model, Pose,
+};
+
+#[test]
+fn unreachable_pose_names_the_chain() {
+    let model = Model::dual_v();
+    let err = inverse_kinematics(&model, &Pose::new(0.45, 0.0, 0.0)).unwrap_err();
+    match err {
+        Error::Unreachable {
+            chain, distance, ..
+        } => {
+            // Chain 1 (index 0) has its base at x = -0.42: 0.87 m away, beyond L1 + L2.
+            assert_eq!(chain, 0);
+            assert!(distance > 0.56);
+        }
+        other => panic!("expected Unreachable, got {other:?}"),
+    }
+    assert!(err.to_string().contains("chain 1"));
+}
+
+#[test]
+fn non_finite_inputs_are_refused() {
+    let model = Model::dual_v();
+    let mut data = Data::new();
+    let nan = Pose::new(f64::NAN, 0.0, 0.0);
+    assert!(matches!(
+        data.update(&model, &nan, &Pose::zeros()),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(matches!(
+        data.update(&model, &Pose::zeros(), &nan),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(inverse_kinematics(&model, &nan).is_err());
+    let q = Joints::new(0.6, f64::INFINITY, -2.4, -0.6);
+    assert!(matches!(
+        forward_kinematics(&model, &q, &Pose::zeros(), &FkOptions::default()),
+        Err(Error::NonFinite { .. })
+    ));
+}
+
+#[test]
+fn inconsistent_encoders_are_reported_with_the_residual() {
+    let model = Model::dual_v();
+    let mut q = inverse_kinematics(&model, &Pose::new(0.01, 0.02, 0.05)).unwrap();
+    q[2] += 0.01; // one encoder off by 10 mrad: ~3 mm at the elbow
+    let err = forward_kinematics(&model, &q, &Pose::zeros(), &FkOptions::default()).unwrap_err();
+    match err {
+        Error::InconsistentMeasurement { residual, limit } => {
+            assert!(residual > 1e-4 && residual > limit, "residual {residual}");
+        }
+        other => panic!("expected InconsistentMeasurement, got {other:?}"),
+    }
+    // With a looser limit the same reading is accepted and the residual reported.
+    let loose = FkOptions {
+        residual_limit: 1e-2,
+        ..FkOptions::default()
+    };
+    let fk = forward_kinematics(&model, &q, &Pose::zeros(), &loose).unwrap();
+    assert!(fk.residual > 1e-4);
+}
+
+#[test]
+fn forward_kinematics_converges_quadratically_from_a_warm_start() {
+    let model = Model::dual_v();
+    let x = Pose::new(0.03, -0.02, 0.1);
+    let q = inverse_kinematics(&model, &x).unwrap();
+    let fk = forward_kinematics(
+        &model,
+        &q,
+        &(x + Pose::new(1e-4, -1e-4, 1e-4)),
+        &FkOptions::default(),
+    )
+    .unwrap();
+    assert!(fk.iterations <= 4, "{} iterations", fk.iterations);
+    let cold = forward_kinematics(&model, &q, &Pose::zeros(), &FkOptions::default()).unwrap();
+    assert!((cold.pose - x).amax() < 1e-12);
+}
+
+#[test]
+fn iteration_cap_is_reported() {
+    let model = Model::dual_v();
+    let q = inverse_kinematics(&model, &Pose::new(0.05, 0.05, 0.2)).unwrap();
+    let capped = FkOptions {
+        max_iterations: 1,
+        ..FkOptions::default()
+    };
+    assert!(matches!(
+        forward_kinematics(&model, &q, &Pose::zeros(), &capped),
+        Err(Error::ForwardKinematicsDiverged { iterations: 1, .. })
+    ));
+}

@@ -1,0 +1,90 @@
+//! Parameter sets: the shipped file is the default Dual-V, loading round-trips, and every
+//! non-physical value is refused with the field's name.
+
+use dualv_model::{Error, Model, ParamField};
+
+const SHIPPED: &str = include_str!("../params/dual_v.toml");
+
+#[test]
+fn shipped_parameter_file_is_the_default_dual_v() {
+    assert_eq!(Model::from_toml_str(SHIPPED).unwrap(), Model::dual_v());
+}
+
+#[test]
+fn toml_and_json_round_trip() {
+    let model = Model::dual_v();
+    assert_eq!(
+        Model::from_toml_str(&model.to_toml_string()).unwrap(),
+        model
+    );
+    let json = serde_json::to_string(&model).unwrap();
+    assert_eq!(Model::from_json_str(&json).unwrap(), model);
+}
+
+#[test]
+fn non_physical_values_name_their_field() {
+    let cases: [(fn(&mut Model), &str); 6] = [
+        (
+            |m| m.chains[2].crank.length = -0.1,
+            "chains[2].crank.length: expected finite and > 0 but was -0.1",
+        ),
+        (
+            |m| m.chains[0].coupler.mass = 0.0,
+            "chains[0].coupler.mass: expected finite and > 0 but was 0",
+        ),
+        (
+            |m| m.chains[3].coupler.inertia = -1e-3,
+            "chains[3].coupler.inertia: expected finite and >= 0 but was -0.001",
+        ),
+        (
+            |m| m.plate.mass = f64::NAN,
+            "plate.mass: expected finite and > 0 but was NaN",
+        ),
+        (
+            |m| m.drive.torque_limit = 0.0,
+            "drive.torque_limit: expected finite and > 0 but was 0",
+        ),
+        (
+            |m| m.home = [0.5, 0.0, 0.0],
+            "home: the home pose is out of reach of chain 1",
+        ),
+    ];
+    for (spoil, message) in cases {
+        let mut model = Model::dual_v();
+        spoil(&mut model);
+        let err = model.validate().unwrap_err();
+        assert_eq!(err.to_string(), message);
+        // The same refusal through the loader.
+        let loaded = Model::from_toml_str(&model.to_toml_string()).unwrap_err();
+        assert!(loaded.to_string().contains(message), "{loaded}");
+    }
+}
+
+#[test]
+fn structured_error_fields_are_available_to_callers() {
+    let mut model = Model::dual_v();
+    model.chains[1].crank.inertia = -2.0;
+    assert!(matches!(
+        model.validate(),
+        Err(Error::InvalidParameter {
+            field: ParamField::CrankInertia,
+            chain: Some(1),
+            ..
+        })
+    ));
+}
+
+#[test]
+fn syntax_errors_and_unknown_fields_say_where() {
+    let typo = SHIPPED.replacen("torque_limit", "torque_limt", 1);
+    let err = Model::from_toml_str(&typo).unwrap_err().to_string();
+    assert!(err.contains("torque_limt") && err.contains("line"), "{err}");
+    let err = Model::from_json_str("{\"chains\": 3}")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("json") && err.contains("line 1"), "{err}");
+    let err = Model::load("/nonexistent/dual_v.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("/nonexistent/dual_v.toml"), "{err}");
+}
