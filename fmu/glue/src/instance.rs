@@ -1,0 +1,563 @@
+//! One FMU instance: the state machine, the argument checks that need the variable table,
+//! and the FMU-state store. Everything here is safe Rust over slices; [`crate::entry`] turns
+//! the C pointers into those slices.
+
+// `!(a <= b)` on purpose: a NaN argument must fail every range check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::collections::HashSet;
+use std::ffi::CString;
+
+use crate::codec::{fnv1a, CodecError, StateReader, StateWriter};
+use crate::error::CallError;
+use crate::logging::{to_c_string, Category, Logger};
+use crate::model::{Environment, Experiment, Log, Model};
+use crate::state::FmuState;
+use crate::status::Status;
+use crate::variable::{Access, Variable};
+
+/// Written at the head of every instance; checked on every call so that a stray pointer is
+/// refused rather than used (as far as reading one word of it allows).
+pub(crate) const INSTANCE_MAGIC: u64 = 0x4455_414c_5646_4d49; // "DUALVFMI"
+const STATE_MAGIC: &[u8; 8] = b"DVFMI2S1";
+
+/// A saved FMU state (what an fmi2FMUstate points to).
+#[derive(Clone)]
+pub(crate) struct Snapshot<M: Model> {
+    state: FmuState,
+    experiment: Experiment,
+    time: f64,
+    last_successful_time: f64,
+    terminated: bool,
+    model: M,
+}
+
+/// An FMU instance.
+pub struct Instance<M: Model> {
+    pub(crate) magic: u64,
+    env: Environment,
+    pub(crate) logger: Logger,
+    pub(crate) state: FmuState,
+    experiment: Experiment,
+    time: f64,
+    last_successful_time: f64,
+    terminated: bool,
+    model: M,
+    /// Strings returned by the last fmi2GetString (valid until the next call).
+    strings: Vec<CString>,
+    /// Addresses of the snapshots this instance handed out and has not freed.
+    pub(crate) snapshots: HashSet<usize>,
+}
+
+/// The communication point must equal the instance's time up to this relative tolerance:
+/// masters compute t_n = t_0 + n h, which differs from a running sum by a few ULPs.
+const TIME_TOLERANCE: f64 = 1e-12;
+
+impl<M: Model> Instance<M> {
+    /// A new instance in state instantiated.
+    pub fn new(env: Environment, logger: Logger) -> Result<Instance<M>, CallError> {
+        let model = M::new(&env).map_err(|failure| CallError::Model {
+            function: "fmi2Instantiate",
+            failure,
+        })?;
+        Ok(Instance {
+            magic: INSTANCE_MAGIC,
+            env,
+            logger,
+            state: FmuState::Instantiated,
+            experiment: Experiment::default(),
+            time: 0.0,
+            last_successful_time: 0.0,
+            terminated: false,
+            model,
+            strings: Vec::new(),
+            snapshots: HashSet::new(),
+        })
+    }
+
+    /// The instance's state.
+    pub fn state(&self) -> FmuState {
+        self.state
+    }
+
+    /// The current time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The model, for tests.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Logs a refusal in its status category and moves the instance into the error (or
+    /// fatal) state for fmi2Error (fmi2Fatal): the status only gets worse.
+    pub(crate) fn refuse(&mut self, error: &CallError) -> Status {
+        let status = error.status();
+        self.logger
+            .log(status, Category::for_status(status), &error.to_string());
+        match status {
+            Status::Error if self.state != FmuState::Fatal => self.state = FmuState::Error,
+            Status::Fatal => self.state = FmuState::Fatal,
+            _ => {}
+        }
+        status
+    }
+
+    fn with_log<T>(
+        &mut self,
+        function: &'static str,
+        f: impl FnOnce(&mut M, &Experiment, &mut Log<'_>) -> Result<T, crate::ModelFailure>,
+    ) -> Result<(T, Status), CallError> {
+        let mut log = Log::new(&self.logger);
+        let result = f(&mut self.model, &self.experiment, &mut log);
+        let warned = log.warned();
+        match result {
+            Ok(v) => Ok((v, if warned { Status::Warning } else { Status::Ok })),
+            Err(failure) => Err(CallError::Model { function, failure }),
+        }
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<Status, CallError> {
+        if !start_time.is_finite() {
+            return Err(CallError::BadExperiment {
+                reason: format!("expected a finite startTime but was {start_time:?}"),
+            });
+        }
+        if let Some(stop) = stop_time {
+            if !(stop >= start_time) {
+                return Err(CallError::BadExperiment {
+                    reason: format!(
+                        "expected stopTime >= startTime = {start_time:?} but was {stop:?}"
+                    ),
+                });
+            }
+        }
+        if let Some(tol) = tolerance {
+            if !(tol > 0.0) {
+                return Err(CallError::BadExperiment {
+                    reason: format!("expected tolerance > 0 but was {tol:?}"),
+                });
+            }
+        }
+        self.experiment = Experiment {
+            start_time,
+            stop_time,
+            tolerance,
+        };
+        self.time = start_time;
+        self.last_successful_time = start_time;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Result<Status, CallError> {
+        let ((), status) = self.with_log("fmi2EnterInitializationMode", |m, e, log| {
+            m.enter_initialization(e, log)
+        })?;
+        self.state = FmuState::InitializationMode;
+        Ok(status)
+    }
+
+    /// fmi2ExitInitializationMode.
+    pub fn exit_initialization_mode(&mut self) -> Result<Status, CallError> {
+        let ((), status) = self.with_log("fmi2ExitInitializationMode", |m, e, log| {
+            m.exit_initialization(e, log)
+        })?;
+        self.time = self.experiment.start_time;
+        self.last_successful_time = self.time;
+        self.state = FmuState::StepComplete;
+        Ok(status)
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Result<Status, CallError> {
+        self.state = FmuState::Terminated;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2Reset: start values, state instantiated. Saved FMU states stay valid.
+    pub fn reset(&mut self) -> Result<Status, CallError> {
+        self.model = M::new(&self.env).map_err(|failure| CallError::Model {
+            function: "fmi2Reset",
+            failure,
+        })?;
+        self.experiment = Experiment::default();
+        self.time = 0.0;
+        self.last_successful_time = 0.0;
+        self.terminated = false;
+        self.state = FmuState::Instantiated;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(
+        &mut self,
+        on: bool,
+        categories: &[&str],
+    ) -> Result<Status, CallError> {
+        let mut parsed = Vec::with_capacity(categories.len());
+        for name in categories {
+            parsed.push(
+                Category::from_name(name).ok_or_else(|| CallError::UnknownCategory {
+                    name: (*name).to_owned(),
+                })?,
+            );
+        }
+        self.logger.set(on, &parsed);
+        Ok(Status::Ok)
+    }
+
+    fn lookup(
+        function: &'static str,
+        vr: u32,
+        access: Access,
+    ) -> Result<&'static Variable, CallError> {
+        let v = M::INFO
+            .variable(vr)
+            .ok_or(CallError::UnknownValueReference { function, vr })?;
+        if v.ty.access() != access {
+            return Err(CallError::WrongType {
+                function,
+                name: v.name,
+                vr,
+                actual: v.ty.access(),
+            });
+        }
+        Ok(v)
+    }
+
+    /// Checks every value reference of a set call before any value is written, so a
+    /// refused call changes nothing.
+    fn check_settable(
+        &self,
+        function: &'static str,
+        vrs: &[u32],
+        access: Access,
+    ) -> Result<(), CallError> {
+        for vr in vrs {
+            let v = Self::lookup(function, *vr, access)?;
+            if !v.settable_in(self.state) {
+                return Err(CallError::NotSettable {
+                    function,
+                    name: v.name,
+                    state: self.state,
+                    when: v.settable_when(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn model_error(function: &'static str) -> impl Fn(crate::ModelFailure) -> CallError {
+        move |failure| CallError::Model { function, failure }
+    }
+
+    /// fmi2GetReal.
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<Status, CallError> {
+        const F: &str = "fmi2GetReal";
+        for (vr, out) in vrs.iter().zip(values.iter_mut()) {
+            Self::lookup(F, *vr, Access::Real)?;
+            *out = self.model.get_real(*vr).map_err(Self::model_error(F))?;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetInteger.
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<Status, CallError> {
+        const F: &str = "fmi2GetInteger";
+        for (vr, out) in vrs.iter().zip(values.iter_mut()) {
+            Self::lookup(F, *vr, Access::Integer)?;
+            *out = self.model.get_integer(*vr).map_err(Self::model_error(F))?;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetBoolean.
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<Status, CallError> {
+        const F: &str = "fmi2GetBoolean";
+        for (vr, out) in vrs.iter().zip(values.iter_mut()) {
+            Self::lookup(F, *vr, Access::Boolean)?;
+            *out = self.model.get_boolean(*vr).map_err(Self::model_error(F))?;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetString: the returned strings stay valid until the next call of this instance.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<&[CString], CallError> {
+        const F: &str = "fmi2GetString";
+        let mut strings = Vec::with_capacity(vrs.len());
+        for vr in vrs {
+            Self::lookup(F, *vr, Access::String)?;
+            let s = self.model.get_string(*vr).map_err(Self::model_error(F))?;
+            strings.push(to_c_string(&s));
+        }
+        self.strings = strings;
+        Ok(&self.strings)
+    }
+
+    /// fmi2SetReal.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<Status, CallError> {
+        const F: &str = "fmi2SetReal";
+        self.check_settable(F, vrs, Access::Real)?;
+        for (vr, v) in vrs.iter().zip(values) {
+            self.model.set_real(*vr, *v).map_err(Self::model_error(F))?;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2SetInteger.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<Status, CallError> {
+        const F: &str = "fmi2SetInteger";
+        self.check_settable(F, vrs, Access::Integer)?;
+        for (vr, v) in vrs.iter().zip(values) {
+            self.model
+                .set_integer(*vr, *v)
+                .map_err(Self::model_error(F))?;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2SetBoolean.
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<Status, CallError> {
+        const F: &str = "fmi2SetBoolean";
+        self.check_settable(F, vrs, Access::Boolean)?;
+        for (vr, v) in vrs.iter().zip(values) {
+            self.model
+                .set_boolean(*vr, *v)
+                .map_err(Self::model_error(F))?;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2SetString.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<Status, CallError> {
+        const F: &str = "fmi2SetString";
+        self.check_settable(F, vrs, Access::String)?;
+        for (vr, v) in vrs.iter().zip(values) {
+            self.model
+                .set_string(*vr, v)
+                .map_err(Self::model_error(F))?;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2DoStep.
+    pub fn do_step(&mut self, time: f64, step: f64) -> Result<Status, CallError> {
+        if !(step > 0.0 && step.is_finite()) {
+            return Err(CallError::NonPositiveStep { step });
+        }
+        let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
+        if !((time - self.time).abs() <= tolerance) {
+            return Err(CallError::CommunicationPoint {
+                expected: self.time,
+                actual: time,
+            });
+        }
+        if self.logger.is_enabled(Category::Calls) {
+            self.logger.log(
+                Status::Ok,
+                Category::Calls,
+                &format!("fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?})"),
+            );
+        }
+        match self.with_log("fmi2DoStep", |m, _, log| m.do_step(time, step, log)) {
+            Ok(((), status)) => {
+                self.time = time + step;
+                self.last_successful_time = self.time;
+                Ok(status)
+            }
+            Err(CallError::Model {
+                failure: crate::ModelFailure::Discard { message, terminate },
+                ..
+            }) => {
+                self.state = FmuState::StepFailed;
+                self.terminated = terminate;
+                self.last_successful_time = self.time;
+                self.logger.log(
+                    Status::Discard,
+                    Category::Discard,
+                    &format!("fmi2DoStep: step from {time:?} s by {step:?} s discarded: {message}"),
+                );
+                Ok(Status::Discard)
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    pub fn last_successful_time(&self) -> f64 {
+        self.last_successful_time
+    }
+
+    /// fmi2GetBooleanStatus(fmi2Terminated).
+    pub fn terminated(&self) -> bool {
+        self.terminated
+    }
+
+    fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            state: self.state,
+            experiment: self.experiment,
+            time: self.time,
+            last_successful_time: self.last_successful_time,
+            terminated: self.terminated,
+            model: self.model.clone(),
+        }
+    }
+
+    /// Stores the current state into a new or an existing snapshot; returns its address.
+    pub(crate) fn save_state(&mut self, reuse: Option<*mut Snapshot<M>>) -> *mut Snapshot<M> {
+        let snap = self.snapshot();
+        match reuse {
+            Some(ptr) => {
+                // SAFETY: `ptr` is in `self.snapshots`, so it came from Box::into_raw below
+                // and has not been freed; the instance is the only user of it.
+                unsafe { *ptr = snap };
+                ptr
+            }
+            None => {
+                let ptr = Box::into_raw(Box::new(snap));
+                self.snapshots.insert(ptr as usize);
+                ptr
+            }
+        }
+    }
+
+    /// Whether `ptr` is a live snapshot of this instance.
+    pub(crate) fn owns(&self, ptr: *mut Snapshot<M>) -> bool {
+        !ptr.is_null() && self.snapshots.contains(&(ptr as usize))
+    }
+
+    /// Makes a snapshot the current state.
+    pub(crate) fn restore(&mut self, snap: &Snapshot<M>) {
+        self.state = snap.state;
+        self.experiment = snap.experiment;
+        self.time = snap.time;
+        self.last_successful_time = snap.last_successful_time;
+        self.terminated = snap.terminated;
+        self.model = snap.model.clone();
+    }
+
+    /// Frees a snapshot of this instance.
+    pub(crate) fn free_state(&mut self, ptr: *mut Snapshot<M>) {
+        if self.snapshots.remove(&(ptr as usize)) {
+            // SAFETY: the address was in the set, so it came from Box::into_raw and is freed
+            // exactly once (it has just been removed from the set).
+            drop(unsafe { Box::from_raw(ptr) });
+        }
+    }
+
+    /// Frees every snapshot still held (fmi2FreeInstance).
+    pub(crate) fn free_all_states(&mut self) {
+        for addr in std::mem::take(&mut self.snapshots) {
+            // SAFETY: as in free_state: each address came from Box::into_raw, once.
+            drop(unsafe { Box::from_raw(addr as *mut Snapshot<M>) });
+        }
+    }
+
+    fn guid_hash() -> u64 {
+        fnv1a(M::INFO.guid().as_bytes(), 0)
+    }
+
+    /// The bytes of a snapshot.
+    pub(crate) fn serialize(snap: &Snapshot<M>) -> Vec<u8> {
+        let mut w = StateWriter::new();
+        for b in STATE_MAGIC {
+            w.u8(*b);
+        }
+        w.u64(Self::guid_hash());
+        w.u8(snap.state.to_byte());
+        w.f64(snap.experiment.start_time);
+        w.bool(snap.experiment.stop_time.is_some());
+        w.f64(snap.experiment.stop_time.unwrap_or(0.0));
+        w.bool(snap.experiment.tolerance.is_some());
+        w.f64(snap.experiment.tolerance.unwrap_or(0.0));
+        w.f64(snap.time);
+        w.f64(snap.last_successful_time);
+        w.bool(snap.terminated);
+        snap.model.write_state(&mut w);
+        let sum = fnv1a(w.as_bytes(), 0);
+        w.u64(sum);
+        w.into_bytes()
+    }
+
+    /// A snapshot from bytes, starting from a clone of the current model.
+    pub(crate) fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, CodecError> {
+        if bytes.len() < 16 {
+            return Err(CodecError::WrongHeader);
+        }
+        let (body, sum) = bytes.split_at(bytes.len() - 8);
+        let mut r = StateReader::new(body);
+        for b in STATE_MAGIC {
+            if r.u8("header")? != *b {
+                return Err(CodecError::WrongHeader);
+            }
+        }
+        if r.u64("GUID hash")? != Self::guid_hash() {
+            return Err(CodecError::WrongHeader);
+        }
+        let mut sum_bytes = [0u8; 8];
+        sum_bytes.copy_from_slice(sum);
+        if u64::from_le_bytes(sum_bytes) != fnv1a(body, 0) {
+            return Err(CodecError::Checksum);
+        }
+        let state =
+            FmuState::from_byte(r.u8("state")?).ok_or(CodecError::BadValue { what: "state" })?;
+        let start_time = r.f64("start time")?;
+        let has_stop = r.bool("stop time flag")?;
+        let stop = r.f64("stop time")?;
+        let has_tol = r.bool("tolerance flag")?;
+        let tol = r.f64("tolerance")?;
+        let time = r.f64("time")?;
+        let last_successful_time = r.f64("last successful time")?;
+        let terminated = r.bool("terminated")?;
+        let mut model = self.model.clone();
+        model.read_state(&mut r)?;
+        r.finish()?;
+        Ok(Snapshot {
+            state,
+            experiment: Experiment {
+                start_time,
+                stop_time: has_stop.then_some(stop),
+                tolerance: has_tol.then_some(tol),
+            },
+            time,
+            last_successful_time,
+            terminated,
+            model,
+        })
+    }
+
+    /// Adopts a deserialized snapshot into `reuse` or a new allocation.
+    pub(crate) fn adopt(
+        &mut self,
+        snap: Snapshot<M>,
+        reuse: Option<*mut Snapshot<M>>,
+    ) -> *mut Snapshot<M> {
+        match reuse {
+            Some(ptr) => {
+                // SAFETY: `ptr` is a live snapshot of this instance (checked by the caller).
+                unsafe { *ptr = snap };
+                ptr
+            }
+            None => {
+                let ptr = Box::into_raw(Box::new(snap));
+                self.snapshots.insert(ptr as usize);
+                ptr
+            }
+        }
+    }
+}
+
+impl<M: Model> Drop for Instance<M> {
+    fn drop(&mut self) {
+        self.free_all_states();
+    }
+}

@@ -1,0 +1,297 @@
+//! The static description of an FMU: its variables (one table per model, from which the
+//! glue checks value references and the XML and documentation are written) and its
+//! identity, units and types.
+
+use crate::state::FmuState;
+
+/// A variable's type as seen through the C API (an Enumeration is read and written with
+/// fmi2GetInteger / fmi2SetInteger).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    /// fmi2Real.
+    Real,
+    /// fmi2Integer.
+    Integer,
+    /// An Enumeration declared in [`ModelInfo::enumerations`], by its type name.
+    Enumeration(&'static str),
+    /// fmi2Boolean.
+    Boolean,
+    /// fmi2String.
+    String,
+}
+
+/// The C accessor family of a type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    /// fmi2GetReal / fmi2SetReal.
+    Real,
+    /// fmi2GetInteger / fmi2SetInteger (Integer and Enumeration).
+    Integer,
+    /// fmi2GetBoolean / fmi2SetBoolean.
+    Boolean,
+    /// fmi2GetString / fmi2SetString.
+    String,
+}
+
+impl Access {
+    /// The type word used in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Access::Real => "Real",
+            Access::Integer => "Integer",
+            Access::Boolean => "Boolean",
+            Access::String => "String",
+        }
+    }
+}
+
+impl VarType {
+    /// Which accessor family reads and writes it.
+    pub fn access(self) -> Access {
+        match self {
+            VarType::Real => Access::Real,
+            VarType::Integer | VarType::Enumeration(_) => Access::Integer,
+            VarType::Boolean => Access::Boolean,
+            VarType::String => Access::String,
+        }
+    }
+
+    /// The XML element name.
+    pub fn element(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Enumeration(_) => "Enumeration",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+        }
+    }
+}
+
+/// causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    /// Set before initialization (and, if tunable, between steps).
+    Parameter,
+    /// Set by the master at every communication point.
+    Input,
+    /// Read by the master.
+    Output,
+}
+
+impl Causality {
+    /// The XML value.
+    pub fn xml(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+/// variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// Fixed after initialization.
+    Fixed,
+    /// May change between steps (parameters only).
+    Tunable,
+    /// Changes only at communication points or events.
+    Discrete,
+    /// Real, changes continuously.
+    Continuous,
+}
+
+impl Variability {
+    /// The XML value.
+    pub fn xml(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// initial.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    /// Not written (inputs).
+    None,
+    /// The start value is the value.
+    Exact,
+    /// Computed during initialization (no start value).
+    Calculated,
+}
+
+impl Initial {
+    /// The XML value, if written.
+    pub fn xml(self) -> Option<&'static str> {
+        match self {
+            Initial::None => None,
+            Initial::Exact => Some("exact"),
+            Initial::Calculated => Some("calculated"),
+        }
+    }
+}
+
+/// A start value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    /// No start value (initial calculated).
+    None,
+    /// Real start.
+    Real(f64),
+    /// Integer or Enumeration start.
+    Integer(i32),
+    /// Boolean start.
+    Boolean(bool),
+    /// String start.
+    String(&'static str),
+}
+
+/// One row of a model's variable table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variable {
+    /// Structured name, e.g. `q[1]`.
+    pub name: &'static str,
+    /// Value reference (unique in the whole table, not only per type).
+    pub vr: u32,
+    /// Type.
+    pub ty: VarType,
+    /// causality.
+    pub causality: Causality,
+    /// variability.
+    pub variability: Variability,
+    /// initial.
+    pub initial: Initial,
+    /// Start value.
+    pub start: Start,
+    /// Unit, declared in [`ModelInfo::units`]; `None` for dimensionless or non-Real.
+    pub unit: Option<&'static str>,
+    /// Display unit of `unit`, if any.
+    pub display_unit: Option<&'static str>,
+    /// What it is (goes to the XML and the documentation).
+    pub description: &'static str,
+    /// For outputs: the value references of the inputs it depends on directly (`&[]`: on
+    /// none, only on the state and time).
+    pub depends_on: &'static [u32],
+}
+
+impl Variable {
+    /// Whether fmi2Set* may write it in `state` (the standard's table, section 4.2.4):
+    /// in instantiated: parameters with initial exact and inputs; in initialization mode:
+    /// the same; in stepComplete: inputs and tunable parameters.
+    pub fn settable_in(&self, state: FmuState) -> bool {
+        match state {
+            FmuState::Instantiated | FmuState::InitializationMode => {
+                self.causality == Causality::Input
+                    || (self.causality == Causality::Parameter && self.initial == Initial::Exact)
+            }
+            FmuState::StepComplete => {
+                self.causality == Causality::Input || self.variability == Variability::Tunable
+            }
+            _ => false,
+        }
+    }
+
+    /// In words, when it may be set, for refusal messages.
+    pub fn settable_when(&self) -> &'static str {
+        match (self.causality, self.variability) {
+            (Causality::Input, _) => "instantiated, initializationMode or stepComplete",
+            (Causality::Parameter, Variability::Tunable) => {
+                "instantiated, initializationMode or stepComplete"
+            }
+            (Causality::Parameter, _) => "instantiated or initializationMode",
+            (Causality::Output, _) => "never (it is an output)",
+        }
+    }
+}
+
+/// One base-unit exponent set with its display units, for UnitDefinitions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unit {
+    /// Unit name as used in [`Variable::unit`].
+    pub name: &'static str,
+    /// Exponents of kg, m, s, rad.
+    pub base: BaseUnit,
+    /// Display units: (name, factor) with display = factor * value.
+    pub display: &'static [(&'static str, f64)],
+}
+
+/// SI base-unit exponents (those the Dual-V needs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct BaseUnit {
+    /// kilogram.
+    pub kg: i32,
+    /// metre.
+    pub m: i32,
+    /// second.
+    pub s: i32,
+    /// radian.
+    pub rad: i32,
+}
+
+/// An Enumeration type.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Enumeration {
+    /// Type name.
+    pub name: &'static str,
+    /// What it chooses.
+    pub description: &'static str,
+    /// Items: (name, value, description).
+    pub items: &'static [(&'static str, i32, &'static str)],
+}
+
+/// DefaultExperiment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultExperiment {
+    /// startTime [s].
+    pub start_time: f64,
+    /// stopTime [s].
+    pub stop_time: f64,
+    /// stepSize [s].
+    pub step_size: f64,
+}
+
+/// Everything about an FMU that is not per-instance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelInfo {
+    /// modelName.
+    pub model_name: &'static str,
+    /// modelIdentifier: the binary's name, a C identifier.
+    pub model_identifier: &'static str,
+    /// One-line description.
+    pub description: &'static str,
+    /// Longer text for documentation/index.html (plain text, paragraphs separated by blank
+    /// lines).
+    pub documentation: &'static str,
+    /// Units used by the variables.
+    pub units: &'static [Unit],
+    /// Enumeration types used by the variables.
+    pub enumerations: &'static [Enumeration],
+    /// DefaultExperiment.
+    pub default_experiment: DefaultExperiment,
+    /// The variable table, in ModelVariables order.
+    pub variables: &'static [Variable],
+}
+
+impl ModelInfo {
+    /// The row with value reference `vr`.
+    pub fn variable(&self, vr: u32) -> Option<&'static Variable> {
+        self.variables.iter().find(|v| v.vr == vr)
+    }
+
+    /// The row named `name`.
+    pub fn variable_named(&self, name: &str) -> Option<&'static Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The GUID: a hash of the whole interface, so that it changes whenever the variables,
+    /// types or identity change and an importer never pairs an XML with the wrong binary.
+    pub fn guid(&self) -> String {
+        crate::xml::guid(self)
+    }
+}
