@@ -52,6 +52,9 @@ proptest! {
     fn jm_matches_central_differences(x in workspace_pose()) {
         let model = Model::dual_v();
         let data = updated(&model, &x, &Pose::zeros());
+        // The real-time update and the reference IK agree on q.
+        let q = inverse_kinematics(&model, &x).unwrap();
+        prop_assert!(angle_difference(&data.q, &q).amax() < 1e-12);
         let h = 1e-6;
         for j in 0..3 {
             let mut dx = Pose::zeros();
@@ -111,6 +114,8 @@ proptest! {
         prop_assert!(err.x.abs() < 1e-12 && err.y.abs() < 1e-12, "position error {err:?}");
         prop_assert!((err.z * model.characteristic_length).abs() < 1e-12);
         prop_assert!(fk.residual < 1e-12);
+        let data = updated(&model, &x, &Pose::zeros());
+        prop_assert!((fk.jm - data.jm).amax() < 1e-9 * data.jm.amax(), "FK's Jm differs from IK's");
         let back = inverse_kinematics(&model, &fk.pose).unwrap();
         prop_assert!(angle_difference(&back, &q).amax() < 1e-11);
     }

@@ -11,11 +11,9 @@ use crate::types::{InverseJacobian, Joints, Planar, Pose, NUM_CHAINS};
 pub struct ChainState {
     /// Crank angle q_i from +x, counter-clockwise, wrapped to (-pi, pi] [rad].
     pub q: f64,
-    /// Coupler angle phi_i (direction from elbow to plate tip) from +x [rad].
-    pub phi: f64,
     /// Unit vector along the crank, u(q_i).
     pub crank_dir: Planar,
-    /// Unit vector along the coupler, u(phi_i).
+    /// Unit vector along the coupler from elbow to plate tip, u(phi_i).
     pub coupler_dir: Planar,
     /// Attachment point relative to the plate centre in the base frame, R(theta) p_i [m].
     pub tip_offset: Planar,
@@ -38,7 +36,6 @@ pub struct ChainState {
 impl ChainState {
     const ZERO: ChainState = ChainState {
         q: 0.0,
-        phi: 0.0,
         crank_dir: Planar::new(1.0, 0.0),
         coupler_dir: Planar::new(1.0, 0.0),
         tip_offset: Planar::new(0.0, 0.0),

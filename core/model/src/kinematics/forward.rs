@@ -15,7 +15,7 @@ use super::{perp, unit, wrap_angle};
 use crate::error::Error;
 use crate::params::Model;
 use crate::tolerances::{FK_MAX_ITERATIONS, FK_RESIDUAL_LIMIT, FK_STEP_TOLERANCE};
-use crate::types::{Joints, Planar, Pose, NUM_CHAINS};
+use crate::types::{InverseJacobian, Joints, Planar, Pose, NUM_CHAINS};
 
 /// Options of [`forward_kinematics`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,6 +48,9 @@ pub struct FkSolution {
     pub residual: f64,
     /// Gauss-Newton iterations used.
     pub iterations: usize,
+    /// Jm of the measured configuration (measured cranks, solved plate), 4 x 3: what a
+    /// controller projects its torques with, at no extra trigonometry.
+    pub jm: InverseJacobian,
 }
 
 /// Solves q [rad] -> X, starting from `guess` [m, m, rad].
@@ -72,9 +75,11 @@ pub fn forward_kinematics(
         });
     }
     let mut elbows = [Planar::zeros(); NUM_CHAINS];
-    for (i, elbow) in elbows.iter_mut().enumerate() {
+    let mut cranks = [Planar::zeros(); NUM_CHAINS];
+    for i in 0..NUM_CHAINS {
         let c = &model.chains[i];
-        *elbow = Planar::new(c.base[0], c.base[1]) + unit(q[i]) * c.crank.length;
+        cranks[i] = unit(q[i]);
+        elbows[i] = Planar::new(c.base[0], c.base[1]) + cranks[i] * c.crank.length;
     }
     let ell = model.characteristic_length;
     let mut x = *guess;
@@ -107,7 +112,7 @@ pub fn forward_kinematics(
             last_step,
         });
     }
-    let (g, _) = residual_and_jacobian(model, &elbows, &x);
+    let (g, constraint_jacobian) = residual_and_jacobian(model, &elbows, &x);
     let residual = libm::sqrt(g.norm_squared() / NUM_CHAINS as f64);
     if residual > options.residual_limit {
         return Err(Error::InconsistentMeasurement {
@@ -126,11 +131,20 @@ pub fn forward_kinematics(
             return Err(Error::WrongWorkingMode { chain: i });
         }
     }
+    // Row i of the constraint Jacobian is u(phi_i)^T [I2 | E r_i]; Jm divides it by
+    // L1 sin(phi_i - q_i) = L1 u(q_i) x u(phi_i).
+    let mut jm = InverseJacobian::zeros();
+    for i in 0..NUM_CHAINS {
+        let row = constraint_jacobian.row(i);
+        let transmission = cranks[i].perp(&Planar::new(row[0], row[1]));
+        jm.set_row(i, &(row / (model.chains[i].crank.length * transmission)));
+    }
     x.z = wrap_angle(x.z);
     Ok(FkSolution {
         pose: x,
         residual,
         iterations,
+        jm,
     })
 }
 

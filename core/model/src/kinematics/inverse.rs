@@ -70,9 +70,12 @@ impl Data {
     /// Evaluates the kinematics at pose `x` [m, m, rad] and rate `xdot` [m/s, m/s, rad/s]:
     /// q, Jm, qdot, Jmdot Xdot and the per-chain coupler quantities that the dynamics use.
     ///
-    /// Fails if a chain cannot reach the pose or is within
-    /// [`SERIAL_SINGULARITY`] of a serial singularity; the workspace is then unchanged in
-    /// its meaning only up to the failing chain, so do not read it after an error.
+    /// Fails if a chain cannot reach the pose or is within [`SERIAL_SINGULARITY`] of a
+    /// serial singularity; do not read the workspace after an error.
+    ///
+    /// This is the real-time path: besides one sin/cos of theta it spends one atan2 per chain
+    /// (for q itself); the crank and coupler directions come from the triangle by square
+    /// roots, and sin/cos(phi - q) from their cross and dot products.
     pub fn update(&mut self, model: &Model, x: &Pose, xdot: &Pose) -> Result<(), Error> {
         if !x.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFinite { what: "pose X" });
@@ -82,21 +85,38 @@ impl Data {
         }
         let v = Planar::new(xdot.x, xdot.y);
         let w = xdot.z;
+        let (sin_t, cos_t) = (libm::sin(x.z), libm::cos(x.z));
         for i in 0..NUM_CHAINS {
-            let pos = chain_position(model, i, x)?;
             let c = &model.chains[i];
             let (l1, l2) = (c.crank.length, c.coupler.length);
-            let uq = unit(pos.q);
-            let uphi = unit(pos.phi);
-            let s = libm::sin(pos.phi - pos.q);
+            let p = c.attachment;
+            let r = Planar::new(cos_t * p[0] - sin_t * p[1], sin_t * p[0] + cos_t * p[1]);
+            let base = Planar::new(c.base[0], c.base[1]);
+            let tip = Planar::new(x.x, x.y) + r;
+            let d = tip - base;
+            let rho = d.norm();
+            let cos_a = (l1 * l1 + rho * rho - l2 * l2) / (2.0 * l1 * rho);
+            if !(-1.0..=1.0).contains(&cos_a) {
+                return Err(Error::Unreachable {
+                    chain: i,
+                    pose: *x,
+                    distance: rho,
+                });
+            }
+            // u(q) is d/rho turned by s_i * acos(cos_a).
+            let sin_a = c.elbow.sign() * libm::sqrt(1.0 - cos_a * cos_a);
+            let dn = d / rho;
+            let uq = Planar::new(cos_a * dn.x - sin_a * dn.y, sin_a * dn.x + cos_a * dn.y);
+            let uphi = (tip - base - uq * l1) / l2;
+            let s = uq.perp(&uphi); // sin(phi - q)
             if s.abs() < SERIAL_SINGULARITY {
                 return Err(Error::SerialSingularity {
                     chain: i,
                     transmission: s.abs(),
                 });
             }
-            let cos_rel = libm::cos(pos.phi - pos.q);
-            let r = pos.tip_offset;
+            let cos_rel = uq.dot(&uphi);
+            let q = libm::atan2(uq.y, uq.x);
             let er = perp(&r);
             // d(Pdot_i)/d(Xdot) = [I2 | E r]; project it on u(phi) and u(q).
             let jq = RowVector3::new(uphi.x, uphi.y, uphi.dot(&er)) / (l1 * s);
@@ -111,8 +131,7 @@ impl Data {
             let phiddot_bias =
                 -(uq.dot(&tip_acc) + l1 * qdot * qdot + l2 * phidot * phidot * cos_rel) / (l2 * s);
             self.chains[i] = ChainState {
-                q: pos.q,
-                phi: pos.phi,
+                q,
                 crank_dir: uq,
                 coupler_dir: uphi,
                 tip_offset: r,
@@ -125,7 +144,7 @@ impl Data {
                 phiddot_bias,
             };
             self.jm.set_row(i, &jq);
-            self.q[i] = pos.q;
+            self.q[i] = q;
             self.qdot[i] = qdot;
             self.jmdot_xdot[i] = qddot_bias;
         }
