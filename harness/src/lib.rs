@@ -1,2 +1,19 @@
 //! A co-simulation master for FMI 2.0 Co-Simulation FMUs and SSP systems of them.
+//!
+//! - [`Fmu::open`] imports a `.fmu` or an extracted folder and checks its
+//!   [`ModelDescription`]; [`Binary::load`] resolves the 34 FMI functions;
+//!   [`Instance`] drives one instance through the FMI state machine.
 #![deny(missing_docs)]
+
+pub mod archive;
+pub mod binary;
+mod error;
+pub mod instance;
+pub mod model_description;
+mod xml;
+
+pub use archive::Fmu;
+pub use binary::{Binary, Status};
+pub use error::{Error, Result};
+pub use instance::{Instance, InstanceState, StepOutcome};
+pub use model_description::ModelDescription;

@@ -1,0 +1,669 @@
+//! One FMU instance behind a safe API that follows the FMI 2.0 CS state machine, turns
+//! statuses into errors with what the FMU logged, and enforces the harness rule "no Get
+//! after a Set on the same instance before its next step".
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr::NonNull;
+use std::sync::{Arc, Mutex};
+
+use crate::binary::{self, Binary, CallbackFunctions, LogEnvironment, RawStatus, Status};
+use crate::{Error, Result};
+
+/// How many of an instance's latest log messages are kept for error reports.
+const KEPT_MESSAGES: usize = 64;
+
+/// One message an FMU logged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRecord {
+    /// The status the FMU gave.
+    pub status: Status,
+    /// The category.
+    pub category: String,
+    /// The formatted message.
+    pub message: String,
+}
+
+/// What the logger callback collects for one instance.
+#[derive(Debug, Default)]
+struct LogState {
+    echo: bool,
+    instance: String,
+    pending: Vec<LogRecord>,
+    warnings: u64,
+}
+
+/// Called by the C shim with a formatted message; never unwinds into C.
+unsafe extern "C" fn log_sink(
+    user: *mut c_void,
+    _instance_name: *const c_char,
+    status: RawStatus,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if user.is_null() {
+            return;
+        }
+        let text = |p: *const c_char| {
+            if p.is_null() {
+                String::new()
+            } else {
+                // SAFETY: the shim passes NUL-terminated strings valid for this call.
+                unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+            }
+        };
+        // SAFETY: `user` is the `Mutex<LogState>` boxed in the `Instance`, which outlives
+        // every call the FMU can make on it (FreeInstance is the last).
+        let state = unsafe { &*(user as *const Mutex<LogState>) };
+        let record = LogRecord {
+            status: Status::from_raw(status),
+            category: text(category),
+            message: text(message),
+        };
+        let mut state = match state.lock() {
+            Ok(guard) => guard,
+            Err(poisoned) => poisoned.into_inner(),
+        };
+        if record.status == Status::Warning {
+            state.warnings += 1;
+        }
+        if state.echo {
+            eprintln!(
+                "[{}] {} {}: {}",
+                state.instance, record.status, record.category, record.message
+            );
+        }
+        if state.pending.len() == KEPT_MESSAGES {
+            state.pending.remove(0);
+        }
+        state.pending.push(record);
+    }));
+}
+
+/// The FMI 2.0 CS states the harness tracks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InstanceState {
+    /// After `fmi2Instantiate` (and `fmi2Reset`).
+    Instantiated,
+    /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
+    InitializationMode,
+    /// Ready for `fmi2DoStep`.
+    StepComplete,
+    /// The last step was discarded.
+    StepFailed,
+    /// After `fmi2Terminate`.
+    Terminated,
+    /// After `fmi2Error`: only FreeInstance and Reset are allowed.
+    Error,
+    /// After `fmi2Fatal`: nothing may be called, not even FreeInstance.
+    Fatal,
+}
+
+/// What a `fmi2DoStep` achieved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOutcome {
+    /// The step was completed (fmi2OK or fmi2Warning).
+    Completed,
+    /// The FMU discarded the step (fmi2Discard).
+    Discarded {
+        /// `fmi2LastSuccessfulTime`, if the FMU reports it.
+        last_successful_time: Option<f64>,
+        /// `fmi2Terminated`: the FMU wants the simulation to end.
+        terminated: bool,
+    },
+}
+
+/// A live FMU instance. Dropping it terminates (when needed) and frees it.
+pub struct Instance {
+    binary: Arc<Binary>,
+    component: NonNull<c_void>,
+    name: String,
+    state: InstanceState,
+    set_since_step: bool,
+    log: Box<Mutex<LogState>>,
+    // The FMU may keep pointers to these until FreeInstance: boxed, never moved.
+    _environment: Box<LogEnvironment>,
+    _callbacks: Box<CallbackFunctions>,
+    strings: Vec<CString>,
+}
+
+impl std::fmt::Debug for Instance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Instance")
+            .field("name", &self.name)
+            .field("state", &self.state)
+            .finish_non_exhaustive()
+    }
+}
+
+fn c_string(what: &str, text: &str) -> Result<CString> {
+    CString::new(text).map_err(|_| Error::InvalidValue {
+        name: what.to_string(),
+        value: text.to_string(),
+        expected: "a string without NUL characters".to_string(),
+    })
+}
+
+impl Instance {
+    /// Instantiates a Co-Simulation instance (`fmi2Instantiate` with `fmi2CoSimulation`).
+    /// `echo_log` prints every message the FMU logs to standard error.
+    pub fn instantiate(
+        binary: Arc<Binary>,
+        instance_name: &str,
+        guid: &str,
+        resource_uri: &str,
+        logging_on: bool,
+        echo_log: bool,
+    ) -> Result<Self> {
+        let log = Box::new(Mutex::new(LogState {
+            echo: echo_log,
+            instance: instance_name.to_string(),
+            ..LogState::default()
+        }));
+        let mut environment = Box::new(LogEnvironment {
+            sink: log_sink,
+            user: (&*log as *const Mutex<LogState>).cast_mut().cast(),
+        });
+        let callbacks = Box::new(CallbackFunctions {
+            logger: binary::harness_fmi2_logger,
+            allocate_memory: binary::harness_fmi2_allocate,
+            free_memory: binary::harness_fmi2_free,
+            step_finished: None,
+            component_environment: (&mut *environment as *mut LogEnvironment).cast(),
+        });
+        let c_name = c_string("instance name", instance_name)?;
+        let c_guid = c_string("guid", guid)?;
+        let c_uri = c_string("resource location", resource_uri)?;
+        // SAFETY: all strings are NUL-terminated and live across the call; `callbacks`
+        // and what it points to are boxed and kept (unmoved) until FreeInstance.
+        let component = unsafe {
+            (binary.functions.instantiate)(
+                c_name.as_ptr(),
+                1, // fmi2CoSimulation
+                c_guid.as_ptr(),
+                c_uri.as_ptr(),
+                &*callbacks,
+                0,
+                c_int::from(logging_on),
+            )
+        };
+        let Some(component) = NonNull::new(component) else {
+            let log = take_messages(&log);
+            return Err(Error::InstantiateFailed {
+                instance: instance_name.to_string(),
+                log,
+            });
+        };
+        Ok(Instance {
+            binary,
+            component,
+            name: instance_name.to_string(),
+            state: InstanceState::Instantiated,
+            set_since_step: false,
+            log,
+            _environment: environment,
+            _callbacks: callbacks,
+            strings: Vec::new(),
+        })
+    }
+
+    /// The instance name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The tracked FMI state.
+    pub fn state(&self) -> InstanceState {
+        self.state
+    }
+
+    /// How many messages with status fmi2Warning the FMU has logged.
+    pub fn warning_count(&self) -> u64 {
+        match self.log.lock() {
+            Ok(g) => g.warnings,
+            Err(p) => p.into_inner().warnings,
+        }
+    }
+
+    /// Takes the log messages collected since the last call.
+    pub fn take_log(&mut self) -> Vec<LogRecord> {
+        let mut guard = match self.log.lock() {
+            Ok(g) => g,
+            Err(p) => p.into_inner(),
+        };
+        std::mem::take(&mut guard.pending)
+    }
+
+    fn refuse(&self, function: &'static str, reason: impl Into<String>) -> Error {
+        Error::CallSequence {
+            instance: self.name.clone(),
+            function,
+            reason: reason.into(),
+        }
+    }
+
+    fn require(&self, function: &'static str, allowed: &[InstanceState]) -> Result<()> {
+        if allowed.contains(&self.state) {
+            Ok(())
+        } else {
+            Err(self.refuse(
+                function,
+                format!(
+                    "the instance is in state {:?}; allowed: {:?}",
+                    self.state, allowed
+                ),
+            ))
+        }
+    }
+
+    /// Turns a status into a result; Error and Fatal move the instance to that state.
+    fn check(&mut self, function: &'static str, raw: RawStatus) -> Result<Status> {
+        let status = Status::from_raw(raw);
+        match status {
+            Status::Ok | Status::Warning => {
+                // Keep the buffer small on long runs: messages matter only with an error.
+                Ok(status)
+            }
+            Status::Error | Status::Discard | Status::Pending => {
+                self.state = InstanceState::Error;
+                Err(self.call_error(function, status))
+            }
+            Status::Fatal | Status::Invalid(_) => {
+                self.state = InstanceState::Fatal;
+                Err(self.call_error(function, status))
+            }
+        }
+    }
+
+    fn call_error(&mut self, function: &'static str, status: Status) -> Error {
+        let log = take_messages(&self.log);
+        Error::FmiCall {
+            instance: self.name.clone(),
+            function,
+            status,
+            log,
+        }
+    }
+
+    fn raw(&self) -> binary::Component {
+        self.component.as_ptr()
+    }
+
+    /// `fmi2SetDebugLogging` with all categories.
+    pub fn set_debug_logging(&mut self, on: bool) -> Result<()> {
+        self.require(
+            "fmi2SetDebugLogging",
+            &[
+                InstanceState::Instantiated,
+                InstanceState::InitializationMode,
+                InstanceState::StepComplete,
+                InstanceState::StepFailed,
+                InstanceState::Terminated,
+            ],
+        )?;
+        // SAFETY: a live component; zero categories means all, the array may be NULL.
+        let s = unsafe {
+            (self.binary.functions.set_debug_logging)(
+                self.raw(),
+                c_int::from(on),
+                0,
+                std::ptr::null(),
+            )
+        };
+        self.check("fmi2SetDebugLogging", s).map(drop)
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<()> {
+        self.require("fmi2SetupExperiment", &[InstanceState::Instantiated])?;
+        // SAFETY: a live component in state instantiated; plain values.
+        let s = unsafe {
+            (self.binary.functions.setup_experiment)(
+                self.raw(),
+                c_int::from(tolerance.is_some()),
+                tolerance.unwrap_or(0.0),
+                start_time,
+                c_int::from(stop_time.is_some()),
+                stop_time.unwrap_or(0.0),
+            )
+        };
+        self.check("fmi2SetupExperiment", s).map(drop)
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&mut self) -> Result<()> {
+        self.require(
+            "fmi2EnterInitializationMode",
+            &[InstanceState::Instantiated],
+        )?;
+        // SAFETY: a live component in state instantiated.
+        let s = unsafe { (self.binary.functions.enter_initialization_mode)(self.raw()) };
+        self.check("fmi2EnterInitializationMode", s)?;
+        self.state = InstanceState::InitializationMode;
+        Ok(())
+    }
+
+    /// `fmi2ExitInitializationMode`; the outputs it computes may then be read.
+    pub fn exit_initialization_mode(&mut self) -> Result<()> {
+        self.require(
+            "fmi2ExitInitializationMode",
+            &[InstanceState::InitializationMode],
+        )?;
+        // SAFETY: a live component in initialization mode.
+        let s = unsafe { (self.binary.functions.exit_initialization_mode)(self.raw()) };
+        self.check("fmi2ExitInitializationMode", s)?;
+        self.state = InstanceState::StepComplete;
+        self.set_since_step = false;
+        Ok(())
+    }
+
+    fn before_get(&self, function: &'static str, count: usize) -> Result<()> {
+        self.require(
+            function,
+            &[
+                InstanceState::InitializationMode,
+                InstanceState::StepComplete,
+                InstanceState::StepFailed,
+                InstanceState::Terminated,
+                InstanceState::Error,
+            ],
+        )?;
+        if self.set_since_step && count > 0 {
+            return Err(self.refuse(
+                function,
+                "a value was set on this instance since its last step; the harness never reads \
+                 before the next step (outputs would depend on when the FMU evaluates inputs)",
+            ));
+        }
+        Ok(())
+    }
+
+    fn before_set(&mut self, function: &'static str, count: usize) -> Result<()> {
+        self.require(
+            function,
+            &[
+                InstanceState::Instantiated,
+                InstanceState::InitializationMode,
+                InstanceState::StepComplete,
+            ],
+        )?;
+        if count > 0 && self.state == InstanceState::StepComplete {
+            self.set_since_step = true;
+        }
+        Ok(())
+    }
+
+    fn length_check(&self, function: &'static str, refs: usize, values: usize) -> Result<()> {
+        if refs == values {
+            Ok(())
+        } else {
+            Err(self.refuse(
+                function,
+                format!("{refs} value references but {values} values"),
+            ))
+        }
+    }
+
+    /// `fmi2GetReal` into `values` (one per reference).
+    pub fn get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<()> {
+        self.length_check("fmi2GetReal", refs.len(), values.len())?;
+        self.before_get("fmi2GetReal", refs.len())?;
+        if refs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: both slices have `refs.len()` elements; a live component.
+        let s = unsafe {
+            (self.binary.functions.get_real)(
+                self.raw(),
+                refs.as_ptr(),
+                refs.len(),
+                values.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetReal", s).map(drop)
+    }
+
+    /// `fmi2GetInteger` (also for Enumerations).
+    pub fn get_integer(&mut self, refs: &[u32], values: &mut [i32]) -> Result<()> {
+        self.length_check("fmi2GetInteger", refs.len(), values.len())?;
+        self.before_get("fmi2GetInteger", refs.len())?;
+        if refs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: both slices have `refs.len()` elements; i32 is fmi2Integer.
+        let s = unsafe {
+            (self.binary.functions.get_integer)(
+                self.raw(),
+                refs.as_ptr(),
+                refs.len(),
+                values.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetInteger", s).map(drop)
+    }
+
+    /// `fmi2GetBoolean`.
+    pub fn get_boolean(&mut self, refs: &[u32], values: &mut [bool]) -> Result<()> {
+        self.length_check("fmi2GetBoolean", refs.len(), values.len())?;
+        self.before_get("fmi2GetBoolean", refs.len())?;
+        if refs.is_empty() {
+            return Ok(());
+        }
+        let mut raw = vec![0 as c_int; refs.len()];
+        // SAFETY: `raw` has `refs.len()` 4-byte ints (fmi2Boolean).
+        let s = unsafe {
+            (self.binary.functions.get_boolean)(
+                self.raw(),
+                refs.as_ptr(),
+                refs.len(),
+                raw.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetBoolean", s)?;
+        for (v, r) in values.iter_mut().zip(raw) {
+            *v = r != 0;
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetString`, copied out at once (the FMU's pointers are valid only until its
+    /// next call).
+    pub fn get_string(&mut self, refs: &[u32]) -> Result<Vec<String>> {
+        self.before_get("fmi2GetString", refs.len())?;
+        if refs.is_empty() {
+            return Ok(Vec::new());
+        }
+        let mut raw: Vec<*const c_char> = vec![std::ptr::null(); refs.len()];
+        // SAFETY: `raw` has `refs.len()` slots for the FMU's string pointers.
+        let s = unsafe {
+            (self.binary.functions.get_string)(
+                self.raw(),
+                refs.as_ptr(),
+                refs.len(),
+                raw.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetString", s)?;
+        Ok(raw
+            .into_iter()
+            .map(|p| {
+                if p.is_null() {
+                    String::new()
+                } else {
+                    // SAFETY: the FMU returned NUL-terminated strings valid until its next
+                    // call; they are copied before any other call.
+                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                }
+            })
+            .collect())
+    }
+
+    /// `fmi2SetReal`.
+    pub fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<()> {
+        self.length_check("fmi2SetReal", refs.len(), values.len())?;
+        self.before_set("fmi2SetReal", refs.len())?;
+        if refs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: both slices have `refs.len()` elements.
+        let s = unsafe {
+            (self.binary.functions.set_real)(self.raw(), refs.as_ptr(), refs.len(), values.as_ptr())
+        };
+        self.check("fmi2SetReal", s).map(drop)
+    }
+
+    /// `fmi2SetInteger` (also for Enumerations).
+    pub fn set_integer(&mut self, refs: &[u32], values: &[i32]) -> Result<()> {
+        self.length_check("fmi2SetInteger", refs.len(), values.len())?;
+        self.before_set("fmi2SetInteger", refs.len())?;
+        if refs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: both slices have `refs.len()` elements.
+        let s = unsafe {
+            (self.binary.functions.set_integer)(
+                self.raw(),
+                refs.as_ptr(),
+                refs.len(),
+                values.as_ptr(),
+            )
+        };
+        self.check("fmi2SetInteger", s).map(drop)
+    }
+
+    /// `fmi2SetBoolean`.
+    pub fn set_boolean(&mut self, refs: &[u32], values: &[bool]) -> Result<()> {
+        self.length_check("fmi2SetBoolean", refs.len(), values.len())?;
+        self.before_set("fmi2SetBoolean", refs.len())?;
+        if refs.is_empty() {
+            return Ok(());
+        }
+        let raw: Vec<c_int> = values.iter().map(|&b| c_int::from(b)).collect();
+        // SAFETY: both arrays have `refs.len()` elements; fmi2Boolean is a 4-byte int.
+        let s = unsafe {
+            (self.binary.functions.set_boolean)(self.raw(), refs.as_ptr(), refs.len(), raw.as_ptr())
+        };
+        self.check("fmi2SetBoolean", s).map(drop)
+    }
+
+    /// `fmi2SetString`.
+    pub fn set_string(&mut self, refs: &[u32], values: &[&str]) -> Result<()> {
+        self.length_check("fmi2SetString", refs.len(), values.len())?;
+        self.before_set("fmi2SetString", refs.len())?;
+        if refs.is_empty() {
+            return Ok(());
+        }
+        self.strings = values
+            .iter()
+            .map(|v| c_string("String value", v))
+            .collect::<Result<_>>()?;
+        let pointers: Vec<*const c_char> = self.strings.iter().map(|s| s.as_ptr()).collect();
+        // SAFETY: `pointers` holds `refs.len()` NUL-terminated strings kept alive in
+        // `self.strings` past the call (the FMU must copy them anyway).
+        let s = unsafe {
+            (self.binary.functions.set_string)(
+                self.raw(),
+                refs.as_ptr(),
+                refs.len(),
+                pointers.as_ptr(),
+            )
+        };
+        self.check("fmi2SetString", s).map(drop)
+    }
+
+    /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`; on fmi2Discard asks
+    /// `fmi2LastSuccessfulTime` and `fmi2Terminated` as the standard says.
+    pub fn do_step(&mut self, current_time: f64, step_size: f64) -> Result<StepOutcome> {
+        self.require("fmi2DoStep", &[InstanceState::StepComplete])?;
+        // SAFETY: a live component in state stepComplete; plain values.
+        let raw =
+            unsafe { (self.binary.functions.do_step)(self.raw(), current_time, step_size, 1) };
+        self.set_since_step = false;
+        match Status::from_raw(raw) {
+            Status::Discard => {
+                self.state = InstanceState::StepFailed;
+                let mut last = 0.0f64;
+                // SAFETY: status kind 2 = fmi2LastSuccessfulTime, one f64 out.
+                let s =
+                    unsafe { (self.binary.functions.get_real_status)(self.raw(), 2, &mut last) };
+                let last_successful_time = (Status::from_raw(s) == Status::Ok).then_some(last);
+                let mut terminated: c_int = 0;
+                // SAFETY: status kind 3 = fmi2Terminated, one fmi2Boolean out.
+                let s = unsafe {
+                    (self.binary.functions.get_boolean_status)(self.raw(), 3, &mut terminated)
+                };
+                let terminated = Status::from_raw(s) == Status::Ok && terminated != 0;
+                Ok(StepOutcome::Discarded {
+                    last_successful_time,
+                    terminated,
+                })
+            }
+            _ => self
+                .check("fmi2DoStep", raw)
+                .map(|_| StepOutcome::Completed),
+        }
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Result<()> {
+        self.require(
+            "fmi2Terminate",
+            &[InstanceState::StepComplete, InstanceState::StepFailed],
+        )?;
+        // SAFETY: a live component in stepComplete or stepFailed.
+        let s = unsafe { (self.binary.functions.terminate)(self.raw()) };
+        self.check("fmi2Terminate", s)?;
+        self.state = InstanceState::Terminated;
+        Ok(())
+    }
+
+    /// `fmi2Reset`: back to instantiated.
+    pub fn reset(&mut self) -> Result<()> {
+        if self.state == InstanceState::Fatal {
+            return Err(self.refuse("fmi2Reset", "the instance returned fmi2Fatal"));
+        }
+        // SAFETY: a live, non-fatal component.
+        let s = unsafe { (self.binary.functions.reset)(self.raw()) };
+        self.check("fmi2Reset", s)?;
+        self.state = InstanceState::Instantiated;
+        self.set_since_step = false;
+        Ok(())
+    }
+}
+
+fn take_messages(log: &Mutex<LogState>) -> Vec<String> {
+    let mut guard = match log.lock() {
+        Ok(g) => g,
+        Err(p) => p.into_inner(),
+    };
+    std::mem::take(&mut guard.pending)
+        .into_iter()
+        .map(|r| format!("{} [{}] {}", r.status, r.category, r.message))
+        .collect()
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        match self.state {
+            // The standard forbids every call after fmi2Fatal, FreeInstance included.
+            InstanceState::Fatal => {}
+            state => {
+                if matches!(
+                    state,
+                    InstanceState::StepComplete | InstanceState::StepFailed
+                ) {
+                    // SAFETY: a live component in a state where Terminate is allowed.
+                    unsafe { (self.binary.functions.terminate)(self.raw()) };
+                }
+                // SAFETY: the component came from this binary's fmi2Instantiate and is
+                // freed once; the callbacks it may use are dropped only after this.
+                unsafe { (self.binary.functions.free_instance)(self.raw()) };
+            }
+        }
+    }
+}

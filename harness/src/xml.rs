@@ -1,0 +1,167 @@
+//! A well-formedness pass over an XML document before serde sees it, so that a syntax
+//! error is reported with line, column and the open element (serde alone says neither).
+use std::path::Path;
+
+use quick_xml::events::Event;
+use quick_xml::Reader;
+
+use crate::{Error, Result};
+
+/// The outline of a well-formed document: the root's local name and its children's local
+/// names in order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Outline {
+    pub root: String,
+    pub root_children: Vec<String>,
+}
+
+/// 1-based line and column of a byte offset.
+pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text.as_bytes()[..offset];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let column = offset
+        - before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1)
+        + 1;
+    (line, column)
+}
+
+fn local_name(name: &str) -> String {
+    match name.rsplit_once(':') {
+        Some((_, local)) => local.to_string(),
+        None => name.to_string(),
+    }
+}
+
+/// Checks that `text` is one well-formed XML document and returns its outline.
+pub(crate) fn check_well_formed(text: &str, path: &Path) -> Result<Outline> {
+    let mut reader = Reader::from_str(text);
+    reader.config_mut().check_end_names = true;
+    let mut stack: Vec<String> = Vec::new();
+    let mut root: Option<String> = None;
+    let mut root_children = Vec::new();
+    let syntax = |offset: usize, stack: &[String], message: String| {
+        let (line, column) = line_column(text, offset);
+        Error::XmlSyntax {
+            path: path.to_path_buf(),
+            line,
+            column,
+            element: stack.last().cloned(),
+            message,
+        }
+    };
+    loop {
+        let event = reader.read_event();
+        match event {
+            Err(e) => {
+                return Err(syntax(
+                    reader.error_position() as usize,
+                    &stack,
+                    e.to_string(),
+                ))
+            }
+            Ok(Event::Eof) => break,
+            Ok(Event::Start(ref start)) | Ok(Event::Empty(ref start)) => {
+                let name = local_name(start.name().as_ref());
+                for attribute in start.attributes() {
+                    if let Err(e) = attribute {
+                        return Err(syntax(
+                            reader.buffer_position() as usize,
+                            &stack,
+                            format!("in the attributes of <{name}>: {e}"),
+                        ));
+                    }
+                }
+                if stack.is_empty() {
+                    if root.is_some() {
+                        return Err(syntax(
+                            reader.buffer_position() as usize,
+                            &stack,
+                            format!("a second root element <{name}>"),
+                        ));
+                    }
+                    root = Some(name.clone());
+                } else if stack.len() == 1 {
+                    root_children.push(name.clone());
+                }
+                if matches!(event, Ok(Event::Start(_))) {
+                    stack.push(name);
+                }
+            }
+            Ok(Event::End(_)) => {
+                stack.pop();
+            }
+            Ok(Event::Text(ref t)) if stack.is_empty() => {
+                let content: &str = t.as_ref();
+                if !content.trim().is_empty() {
+                    return Err(syntax(
+                        reader.buffer_position() as usize,
+                        &stack,
+                        "text outside the root element".to_string(),
+                    ));
+                }
+            }
+            Ok(_) => {}
+        }
+    }
+    if let Some(open) = stack.last() {
+        return Err(syntax(
+            text.len(),
+            &stack,
+            format!("the document ends before </{open}>"),
+        ));
+    }
+    match root {
+        Some(root) => Ok(Outline {
+            root,
+            root_children,
+        }),
+        None => Err(syntax(0, &stack, "no root element".to_string())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_column_counts_from_one() {
+        let text = "ab\ncd\nef";
+        assert_eq!(line_column(text, 0), (1, 1));
+        assert_eq!(line_column(text, 4), (2, 2));
+        assert_eq!(line_column(text, 6), (3, 1));
+    }
+
+    #[test]
+    fn mismatched_end_tag_names_line_and_element() {
+        let text = "<a>\n  <b>\n  </c>\n</a>";
+        let err = check_well_formed(text, Path::new("x.xml")).unwrap_err();
+        match err {
+            Error::XmlSyntax { line, element, .. } => {
+                assert_eq!(line, 3);
+                assert_eq!(element.as_deref(), Some("b"));
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+
+    #[test]
+    fn unclosed_document_is_refused() {
+        let err = check_well_formed("<a><b/>", Path::new("x.xml")).unwrap_err();
+        assert!(err.to_string().contains("before </a>"), "{err}");
+    }
+
+    #[test]
+    fn outline_lists_root_children_in_order() {
+        let outline = check_well_formed(
+            "<?xml version=\"1.0\"?><r x=\"1\"><a/><b><c/></b><a/></r>",
+            Path::new("x.xml"),
+        )
+        .unwrap();
+        assert_eq!(outline.root, "r");
+        assert_eq!(outline.root_children, ["a", "b", "a"]);
+    }
+}
