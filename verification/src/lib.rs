@@ -1,2 +1,11 @@
-//! Verification reports that reproduce the paper's experiment.
+//! Verification of the Dual-V toolchain against the paper's experiment (Section V).
+//!
+//! - [`closed_loop`]: the controller driving the simulated robot, tick by tick.
+//! - [`metrics`]: tracking errors, torque peaks at the shape starts, internal torques.
 #![deny(missing_docs)]
+
+pub mod closed_loop;
+pub mod metrics;
+
+pub use closed_loop::{simulate, Record, RunError, RunOptions};
+pub use metrics::{summarize, Summary};

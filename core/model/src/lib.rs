@@ -5,6 +5,7 @@
 //! - [`kinematics`]: inverse kinematics, Jm and Jmdot Xdot, forward kinematics from four
 //!   measured angles, singularity margins.
 //! - [`dynamics`]: the exact rigid-body model and the paper's model, eq. (1)-(3).
+//! - [`simulation`]: fixed-step RK4 integration of the exact dynamics (the simulated robot).
 //! - [`Data`]: the preallocated workspace that a real-time caller updates each tick.
 //!
 //! The crate is `no_std` without the `std` feature (which only adds file loading); nothing in
@@ -26,6 +27,7 @@ pub mod dynamics;
 pub mod error;
 pub mod kinematics;
 pub mod params;
+pub mod simulation;
 pub mod tolerances;
 pub mod types;
 

@@ -1,0 +1,51 @@
+//! Internal-force projection (eq. 19-20) and a saturation that keeps the projected torque
+//! free of internal forces.
+//!
+//! R = Jm^{T*} Jm^T = Jm (Jm^T Jm)^-1 Jm^T is the orthogonal projector of R^4 onto the range
+//! of Jm, the complement of the null space of Jm^T (torques that push the chains against
+//! each other without moving the plate). Since Jm^T R = Jm^T, projecting keeps the wrench on
+//! the plate.
+
+use dualv_model::{InverseJacobian, Joints};
+
+/// The projection of a torque vector, with what it removed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Projected {
+    /// R tau [N m].
+    pub torque: Joints,
+    /// |(I - R) tau| [N m]: the size of the internal (null-space) component.
+    pub internal: f64,
+}
+
+/// Projects `tau` [N m] onto the range of `jm`. `None` at a parallel singularity.
+pub fn project(jm: &InverseJacobian, tau: &Joints) -> Option<Projected> {
+    let jt_tau = jm.transpose() * tau;
+    let y = (jm.transpose() * jm).cholesky()?.solve(&jt_tau);
+    let torque = jm * y;
+    Some(Projected {
+        torque,
+        internal: (tau - torque).norm(),
+    })
+}
+
+/// The size of the internal component of `tau` [N m], without changing it.
+pub fn internal_component(jm: &InverseJacobian, tau: &Joints) -> Option<f64> {
+    project(jm, tau).map(|p| p.internal)
+}
+
+/// Scales `tau` uniformly so that no joint exceeds `limit` [N m]; returns the scale used
+/// (1 when nothing saturates).
+///
+/// Clipping joints one by one would move the vector out of the range of Jm and re-create
+/// internal forces; a common scale keeps it in that subspace and keeps the direction of the
+/// wrench on the plate, trading magnitude only.
+pub fn saturate_uniformly(tau: &mut Joints, limit: f64) -> f64 {
+    let peak = tau.amax();
+    if peak > limit {
+        let scale = limit / peak;
+        *tau *= scale;
+        scale
+    } else {
+        1.0
+    }
+}

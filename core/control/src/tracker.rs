@@ -1,0 +1,83 @@
+//! A trajectory program and a controller run together on the tick grid t_k = k h: what the
+//! controller FMU and the drive runtime both execute.
+
+use dualv_model::Joints;
+use dualv_trajectory::{Program, Sample};
+
+use crate::controller::{Controller, Reference, Status, TickOutput};
+use crate::fault::Fault;
+
+/// Samples the program at t_k = k h (never accumulated) and ticks the controller.
+#[derive(Clone, Debug)]
+pub struct Tracker {
+    program: Program,
+    controller: Controller,
+    next_tick: u64,
+    sample: Sample,
+}
+
+impl Tracker {
+    /// Pairs a loaded program with a built controller (idle until [`Tracker::start`]).
+    pub fn new(program: Program, controller: Controller) -> Self {
+        let sample = program.sample(0.0);
+        Tracker {
+            program,
+            controller,
+            next_tick: 0,
+            sample,
+        }
+    }
+
+    /// Starts at tick 0 from measured angles `q` [rad]; refuses if the robot is not at the
+    /// program's first pose (see [`Controller::start`]).
+    pub fn start(&mut self, q: &Joints) -> Result<(), Fault> {
+        self.controller.reset();
+        self.next_tick = 0;
+        self.sample = self.program.sample(0.0);
+        self.controller.start(q, &Reference::from(&self.sample))
+    }
+
+    /// Time of the next tick [s].
+    pub fn time(&self) -> f64 {
+        self.next_tick as f64 * self.controller.config().period
+    }
+
+    /// Index of the next tick.
+    pub fn tick_index(&self) -> u64 {
+        self.next_tick
+    }
+
+    /// One tick at [`Tracker::time`] with measured angles `q` [rad]. After the program's
+    /// end the reference holds its last pose.
+    pub fn tick(&mut self, q: &Joints) -> Result<&TickOutput, Fault> {
+        self.sample = self.program.sample(self.time());
+        self.next_tick += 1;
+        let reference = Reference::from(&self.sample);
+        self.controller.tick(q, &reference)
+    }
+
+    /// The reference sample of the last tick (segment, lambda, X_d and derivatives).
+    pub fn sample(&self) -> &Sample {
+        &self.sample
+    }
+
+    /// True once the tick time has passed the program's end.
+    pub fn finished(&self) -> bool {
+        self.time() > self.program.duration()
+    }
+
+    /// The program.
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// Idle, running or faulted.
+    pub fn status(&self) -> Status {
+        self.controller.status()
+    }
+}
