@@ -19,9 +19,13 @@
 #![deny(missing_docs)]
 
 pub mod codec;
+#[cfg(feature = "conformance")]
+pub mod conformance;
 pub mod entry;
 pub mod error;
 pub mod ffi;
+#[cfg(feature = "conformance")]
+pub mod importer;
 pub mod instance;
 pub mod logging;
 pub mod model;

@@ -83,7 +83,8 @@ pub struct Log<'a> {
 }
 
 impl<'a> Log<'a> {
-    pub(crate) fn new(logger: &'a Logger) -> Log<'a> {
+    /// A log that writes to `logger` (the glue makes one per call; tests may too).
+    pub fn new(logger: &'a Logger) -> Log<'a> {
         Log {
             logger,
             warned: false,

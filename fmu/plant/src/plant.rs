@@ -1,0 +1,417 @@
+//! The plant model behind the FMI glue: parameters, the RK4 integrator, the outputs.
+
+use std::path::{Path, PathBuf};
+
+use dualv_fmi2::{
+    CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
+    StateReader, StateWriter,
+};
+use dualv_model::{dynamics, singularity_margins, Data, Error as ModelError, Joints, Model, Pose};
+
+use crate::variables::{
+    vr, DEFAULT_COULOMB_SMOOTHING, DEFAULT_MAX_STEP, DEFAULT_SINGULARITY_MARGIN, INFO,
+};
+
+/// The FMU's parameters, as set by the importer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameters {
+    /// Initial pose X0 [m, m, rad].
+    pub x0: [f64; 3],
+    /// Viscous friction [N m s/rad].
+    pub viscous_friction: f64,
+    /// Coulomb friction [N m].
+    pub coulomb_friction: f64,
+    /// Coulomb smoothing speed [rad/s].
+    pub coulomb_smoothing: f64,
+    /// Rotor inertia [kg m^2].
+    pub rotor_inertia: f64,
+    /// Largest internal step [s].
+    pub max_step: f64,
+    /// Smallest |sin(phi_i - q_i)|.
+    pub singularity_margin: f64,
+    /// Mechanism parameter file, empty for the built-in Dual-V.
+    pub parameter_file: String,
+}
+
+impl Default for Parameters {
+    fn default() -> Self {
+        Parameters {
+            x0: [0.0; 3],
+            viscous_friction: 0.0,
+            coulomb_friction: 0.0,
+            coulomb_smoothing: DEFAULT_COULOMB_SMOOTHING,
+            rotor_inertia: 0.0,
+            max_step: DEFAULT_MAX_STEP,
+            singularity_margin: DEFAULT_SINGULARITY_MARGIN,
+            parameter_file: String::new(),
+        }
+    }
+}
+
+/// The DualVPlant model.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    params: Parameters,
+    resource_dir: Option<PathBuf>,
+    /// The mechanism, rebuilt from the parameters when they change before initialization.
+    model: Model,
+    /// Whether `model`, `x`, `xdot` and `data` reflect the current parameters.
+    built: bool,
+    /// Plate pose X and rate Xdot: the integrator state.
+    x: Pose,
+    xdot: Pose,
+    /// Input torques [N m], held over a step.
+    tau: Joints,
+    /// Kinematics at (x, xdot): the outputs q, qdot come from here.
+    data: Data,
+    /// Scratch workspace of the integrator stages.
+    stage: Data,
+}
+
+fn describe(e: &ModelError) -> String {
+    e.to_string()
+}
+
+impl Plant {
+    fn resolve(&self, file: &str) -> PathBuf {
+        let path = Path::new(file);
+        match (&self.resource_dir, path.is_relative()) {
+            (Some(dir), true) => dir.join(path),
+            _ => path.to_path_buf(),
+        }
+    }
+
+    /// Builds the mechanism from the parameters and puts the plate at rest at X0.
+    fn build(&mut self) -> Result<(), ModelFailure> {
+        if self.built {
+            return Ok(());
+        }
+        let p = &self.params;
+        let mut model = if p.parameter_file.is_empty() {
+            Model::dual_v()
+        } else {
+            let path = self.resolve(&p.parameter_file);
+            Model::load(&path).map_err(|e| {
+                ModelFailure::error(format!("parameter_file \"{}\": {e}", path.display()))
+            })?
+        };
+        let p = &self.params;
+        model.drive.viscous_friction = p.viscous_friction;
+        model.drive.coulomb_friction = p.coulomb_friction;
+        model.drive.coulomb_smoothing = p.coulomb_smoothing;
+        model.drive.rotor_inertia = p.rotor_inertia;
+        model
+            .validate()
+            .map_err(|e| ModelFailure::error(describe(&e)))?;
+        if !(p.max_step > 0.0 && p.max_step.is_finite()) {
+            return Err(ModelFailure::error(format!(
+                "max_step: expected a positive finite step but was {:?} s",
+                p.max_step
+            )));
+        }
+        if !(0.0..1.0).contains(&p.singularity_margin) {
+            return Err(ModelFailure::error(format!(
+                "singularity_margin: expected a value in [0, 1) but was {:?}",
+                p.singularity_margin
+            )));
+        }
+        let x = Pose::new(p.x0[0], p.x0[1], p.x0[2]);
+        let mut data = Data::new();
+        data.update(&model, &x, &Pose::zeros()).map_err(|e| {
+            ModelFailure::error(format!("X0 is not a usable initial pose: {}", describe(&e)))
+        })?;
+        self.check_margin(&model, &data)
+            .map_err(|m| ModelFailure::error(format!("X0 is not a usable initial pose: {m}")))?;
+        self.model = model;
+        self.x = x;
+        self.xdot = Pose::zeros();
+        self.data = data;
+        self.built = true;
+        Ok(())
+    }
+
+    fn check_margin(&self, model: &Model, data: &Data) -> Result<(), String> {
+        let margins = singularity_margins(model, data);
+        for (i, t) in margins.transmission.iter().enumerate() {
+            if *t < self.params.singularity_margin {
+                return Err(format!(
+                    "chain {} is near a serial singularity: |sin(phi - q)| = {t:.4} below singularity_margin = {}",
+                    i + 1,
+                    self.params.singularity_margin
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Plate acceleration at (x, xdot) under the held torques.
+    fn acceleration(&mut self, x: &Pose, xdot: &Pose) -> Result<Pose, ModelError> {
+        self.stage.update(&self.model, x, xdot)?;
+        dynamics::forward_dynamics(&self.model, &self.stage, &self.tau)
+    }
+
+    /// One classical RK4 step of (X, Xdot) by `dt`.
+    fn rk4(&mut self, x: &Pose, v: &Pose, dt: f64) -> Result<(Pose, Pose), ModelError> {
+        let a1 = self.acceleration(x, v)?;
+        let (x2, v2) = (x + v * (dt / 2.0), v + a1 * (dt / 2.0));
+        let a2 = self.acceleration(&x2, &v2)?;
+        let (x3, v3) = (x + v2 * (dt / 2.0), v + a2 * (dt / 2.0));
+        let a3 = self.acceleration(&x3, &v3)?;
+        let (x4, v4) = (x + v3 * dt, v + a3 * dt);
+        let a4 = self.acceleration(&x4, &v4)?;
+        let x_new = x + (v + v2 * 2.0 + v3 * 2.0 + v4) * (dt / 6.0);
+        let v_new = v + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (dt / 6.0);
+        Ok((x_new, v_new))
+    }
+
+    /// The number of equal sub-steps for a communication step `h`.
+    pub fn substeps(h: f64, max_step: f64) -> u64 {
+        // The small slack keeps h = max_step (up to rounding) at one sub-step.
+        let n = (h / max_step * (1.0 - 1e-12)).ceil();
+        if n < 1.0 {
+            1
+        } else {
+            n as u64
+        }
+    }
+
+    fn output_state(&mut self) -> Result<(), ModelFailure> {
+        self.build()
+    }
+
+    /// The kinematic workspace at the current state (for tests).
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
+    /// The mechanism in use (for tests).
+    pub fn mechanism(&self) -> &Model {
+        &self.model
+    }
+}
+
+fn discard(time: f64, e: impl core::fmt::Display) -> ModelFailure {
+    ModelFailure::Discard {
+        message: format!("at t = {time:?} s: {e}"),
+        terminate: true,
+    }
+}
+
+impl FmiModel for Plant {
+    const INFO: &'static ModelInfo = &INFO;
+
+    fn new(env: &Environment) -> Result<Self, ModelFailure> {
+        Ok(Plant {
+            params: Parameters::default(),
+            resource_dir: env.resource_dir.clone(),
+            model: Model::dual_v(),
+            built: false,
+            x: Pose::zeros(),
+            xdot: Pose::zeros(),
+            tau: Joints::zeros(),
+            data: Data::new(),
+            stage: Data::new(),
+        })
+    }
+
+    fn get_real(&mut self, r: u32) -> Result<f64, ModelFailure> {
+        let p = &self.params;
+        let param = match r {
+            101..=103 => Some(p.x0[(r - 101) as usize]),
+            vr::VISCOUS_FRICTION => Some(p.viscous_friction),
+            vr::COULOMB_FRICTION => Some(p.coulomb_friction),
+            vr::COULOMB_SMOOTHING => Some(p.coulomb_smoothing),
+            vr::ROTOR_INERTIA => Some(p.rotor_inertia),
+            vr::MAX_STEP => Some(p.max_step),
+            vr::SINGULARITY_MARGIN => Some(p.singularity_margin),
+            1..=4 => Some(self.tau[(r - 1) as usize]),
+            _ => None,
+        };
+        if let Some(v) = param {
+            return Ok(v);
+        }
+        self.output_state()?;
+        Ok(match r {
+            11..=14 => self.data.q[(r - 11) as usize],
+            21..=24 => self.data.qdot[(r - 21) as usize],
+            31..=33 => self.x[(r - 31) as usize],
+            41..=43 => self.xdot[(r - 41) as usize],
+            _ => {
+                return Err(ModelFailure::error(format!(
+                    "no Real with value reference {r}"
+                )))
+            }
+        })
+    }
+
+    fn set_real(&mut self, r: u32, value: f64) -> Result<(), ModelFailure> {
+        if (1..=4).contains(&r) {
+            if !value.is_finite() {
+                return Err(ModelFailure::error(format!(
+                    "tau[{r}]: expected a finite torque but was {value:?} N m"
+                )));
+            }
+            self.tau[(r - 1) as usize] = value;
+            return Ok(());
+        }
+        if !value.is_finite() {
+            let name = INFO.variable(r).map_or("?", |v| v.name);
+            return Err(ModelFailure::error(format!(
+                "{name}: expected a finite value but was {value:?}"
+            )));
+        }
+        let p = &mut self.params;
+        match r {
+            101..=103 => p.x0[(r - 101) as usize] = value,
+            vr::VISCOUS_FRICTION => p.viscous_friction = value,
+            vr::COULOMB_FRICTION => p.coulomb_friction = value,
+            vr::COULOMB_SMOOTHING => p.coulomb_smoothing = value,
+            vr::ROTOR_INERTIA => p.rotor_inertia = value,
+            vr::MAX_STEP => p.max_step = value,
+            vr::SINGULARITY_MARGIN => p.singularity_margin = value,
+            _ => {
+                return Err(ModelFailure::error(format!(
+                    "no settable Real with value reference {r}"
+                )))
+            }
+        }
+        self.built = false;
+        Ok(())
+    }
+
+    fn get_integer(&mut self, r: u32) -> Result<i32, ModelFailure> {
+        Err(ModelFailure::error(format!(
+            "no Integer with value reference {r}"
+        )))
+    }
+
+    fn set_integer(&mut self, r: u32, _value: i32) -> Result<(), ModelFailure> {
+        Err(ModelFailure::error(format!(
+            "no Integer with value reference {r}"
+        )))
+    }
+
+    fn get_boolean(&mut self, r: u32) -> Result<bool, ModelFailure> {
+        Err(ModelFailure::error(format!(
+            "no Boolean with value reference {r}"
+        )))
+    }
+
+    fn set_boolean(&mut self, r: u32, _value: bool) -> Result<(), ModelFailure> {
+        Err(ModelFailure::error(format!(
+            "no Boolean with value reference {r}"
+        )))
+    }
+
+    fn get_string(&mut self, _r: u32) -> Result<String, ModelFailure> {
+        Ok(self.params.parameter_file.clone())
+    }
+
+    fn set_string(&mut self, _r: u32, value: &str) -> Result<(), ModelFailure> {
+        self.params.parameter_file = value.to_owned();
+        self.built = false;
+        Ok(())
+    }
+
+    fn exit_initialization(
+        &mut self,
+        _experiment: &Experiment,
+        log: &mut Log<'_>,
+    ) -> Result<(), ModelFailure> {
+        self.built = false;
+        self.build()?;
+        if log.events_enabled() {
+            log.event(&format!(
+                "DualVPlant ready at X0 = ({:?}, {:?}, {:?}), q = {:?} rad, {} RK4 sub-step(s) per 100 us",
+                self.x.x,
+                self.x.y,
+                self.x.z,
+                self.data.q.as_slice(),
+                Plant::substeps(1e-4, self.params.max_step)
+            ));
+        }
+        Ok(())
+    }
+
+    fn do_step(&mut self, time: f64, step: f64, _log: &mut Log<'_>) -> Result<(), ModelFailure> {
+        let n = Plant::substeps(step, self.params.max_step);
+        let dt = step / n as f64;
+        let (mut x, mut v) = (self.x, self.xdot);
+        for k in 0..n {
+            let t = time + k as f64 * dt;
+            let (xn, vn) = self.rk4(&x, &v, dt).map_err(|e| match e {
+                ModelError::NonFinite { .. } => {
+                    ModelFailure::error(format!("at t = {t:?} s the integration diverged: {e}"))
+                }
+                _ => discard(t, e),
+            })?;
+            x = xn;
+            v = vn;
+        }
+        let mut data = self.data.clone();
+        data.update(&self.model, &x, &v)
+            .map_err(|e| discard(time + step, e))?;
+        self.check_margin(&self.model, &data)
+            .map_err(|m| discard(time + step, m))?;
+        self.x = x;
+        self.xdot = v;
+        self.data = data;
+        Ok(())
+    }
+
+    fn write_state(&self, out: &mut StateWriter) {
+        let p = &self.params;
+        out.f64s(&p.x0);
+        out.f64s(&[
+            p.viscous_friction,
+            p.coulomb_friction,
+            p.coulomb_smoothing,
+            p.rotor_inertia,
+            p.max_step,
+            p.singularity_margin,
+        ]);
+        out.str(&p.parameter_file);
+        out.bool(self.built);
+        out.f64s(self.x.as_slice());
+        out.f64s(self.xdot.as_slice());
+        out.f64s(self.tau.as_slice());
+    }
+
+    fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), CodecError> {
+        let mut p = Parameters::default();
+        r.f64s(&mut p.x0, "X0")?;
+        let mut v = [0.0; 6];
+        r.f64s(&mut v, "friction and step parameters")?;
+        [
+            p.viscous_friction,
+            p.coulomb_friction,
+            p.coulomb_smoothing,
+            p.rotor_inertia,
+            p.max_step,
+            p.singularity_margin,
+        ] = v;
+        p.parameter_file = r.str("parameter_file")?;
+        let built = r.bool("built flag")?;
+        let mut x = [0.0; 3];
+        let mut xdot = [0.0; 3];
+        let mut tau = [0.0; 4];
+        r.f64s(&mut x, "X")?;
+        r.f64s(&mut xdot, "Xdot")?;
+        r.f64s(&mut tau, "tau")?;
+        self.params = p;
+        self.built = false;
+        self.tau = Joints::from(tau);
+        if built {
+            // Rebuild the mechanism from the parameters, then put back the integrator state.
+            self.build().map_err(|_| CodecError::BadValue {
+                what: "parameters (the mechanism cannot be rebuilt from them)",
+            })?;
+            self.x = Pose::from(x);
+            self.xdot = Pose::from(xdot);
+            self.data
+                .update(&self.model, &self.x, &self.xdot)
+                .map_err(|_| CodecError::BadValue { what: "pose" })?;
+        }
+        Ok(())
+    }
+}

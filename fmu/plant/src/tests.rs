@@ -1,0 +1,263 @@
+//! The plant's model-level tests: its XML, its physics, its refusals.
+
+use std::path::Path;
+
+use dualv_fmi2::conformance::{check_generated_file, compare, start_value_problems};
+use dualv_fmi2::logging::Logger;
+use dualv_fmi2::{xml, Environment, Experiment, Log, Model as FmiModel, ModelFailure};
+use dualv_model::{dynamics, inverse_kinematics, Pose};
+
+use crate::plant::Plant;
+use crate::variables::{vr, INFO};
+
+fn env() -> Environment {
+    Environment {
+        instance_name: "test".into(),
+        resource_dir: None,
+    }
+}
+
+fn quiet() -> Logger {
+    Logger::new(None, core::ptr::null_mut(), "test", false)
+}
+
+fn initialized(x0: [f64; 3]) -> Plant {
+    let mut p = Plant::new(&env()).unwrap();
+    for (i, v) in x0.iter().enumerate() {
+        p.set_real(vr::X0[i], *v).unwrap();
+    }
+    let logger = quiet();
+    p.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+        .unwrap();
+    p
+}
+
+fn step(p: &mut Plant, t: f64, h: f64) -> Result<(), ModelFailure> {
+    let logger = quiet();
+    p.do_step(t, h, &mut Log::new(&logger))
+}
+
+fn set_tau(p: &mut Plant, tau: [f64; 4]) {
+    for (i, t) in tau.iter().enumerate() {
+        p.set_real(vr::TAU[i], *t).unwrap();
+    }
+}
+
+fn energy(p: &Plant) -> f64 {
+    dynamics::kinetic_energy(p.mechanism(), p.data())
+}
+
+#[test]
+fn committed_xml_and_documentation_match_the_variable_table() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let generated = xml::model_description(&INFO);
+    if let Some(p) = check_generated_file(&dir.join("modelDescription.xml"), &generated) {
+        panic!("{p}");
+    }
+    if let Some(p) = check_generated_file(
+        &dir.join("documentation/index.html"),
+        &xml::documentation(&INFO),
+    ) {
+        panic!("{p}");
+    }
+    let committed = std::fs::read_to_string(dir.join("modelDescription.xml")).unwrap();
+    let problems = compare(&INFO, &committed);
+    assert!(problems.is_empty(), "{problems:#?}");
+    assert!(start_value_problems::<Plant>(&env()).is_empty());
+    // The value-reference constants name the variables they claim to.
+    for (i, r) in vr::Q.iter().enumerate() {
+        assert_eq!(INFO.variable(*r).unwrap().name, format!("q[{}]", i + 1));
+    }
+    for (i, r) in vr::TAU.iter().enumerate() {
+        assert_eq!(INFO.variable(*r).unwrap().name, format!("tau[{}]", i + 1));
+    }
+    for (i, r) in vr::XDOT.iter().enumerate() {
+        assert_eq!(INFO.variable(*r).unwrap().name, format!("Xdot[{}]", i + 1));
+    }
+}
+
+#[test]
+fn outputs_after_initialization_are_the_inverse_kinematics_of_x0() {
+    let x0 = [0.02, -0.01, 0.05];
+    let mut p = initialized(x0);
+    let q = inverse_kinematics(&dualv_model::Model::dual_v(), &Pose::from(x0)).unwrap();
+    for i in 0..4 {
+        // Data::update and inverse_kinematics take different routes to the same angle.
+        assert!((p.get_real(vr::Q[i]).unwrap() - q[i]).abs() < 1e-14);
+        assert_eq!(p.get_real(vr::QDOT[i]).unwrap(), 0.0);
+    }
+    for (r, x) in vr::X.iter().zip(x0) {
+        assert_eq!(p.get_real(*r).unwrap(), x);
+    }
+}
+
+#[test]
+fn energy_is_conserved_without_torque_and_friction() {
+    let mut p = initialized([0.0, 0.0, 0.0]);
+    // A push, then free motion.
+    set_tau(&mut p, [3.0, -1.0, 2.0, 0.5]);
+    let h = 1e-4;
+    let mut t = 0.0;
+    for _ in 0..200 {
+        step(&mut p, t, h).unwrap();
+        t += h;
+    }
+    set_tau(&mut p, [0.0; 4]);
+    let e0 = energy(&p);
+    assert!(e0 > 1e-4, "the push must move the plate: {e0}");
+    for _ in 0..3000 {
+        step(&mut p, t, h).unwrap();
+        t += h;
+    }
+    let drift = (energy(&p) - e0).abs() / e0;
+    assert!(drift < 1e-8, "relative energy drift {drift:e}");
+}
+
+#[test]
+fn work_of_the_torques_equals_the_kinetic_energy_gained() {
+    let mut p = initialized([0.01, 0.02, 0.0]);
+    set_tau(&mut p, [1.5, -0.5, 0.8, -1.2]);
+    let tau = dualv_model::Joints::new(1.5, -0.5, 0.8, -1.2);
+    let h = 1e-4;
+    let mut work = 0.0;
+    let mut power_prev = tau.dot(&p.data().qdot);
+    for n in 0..2000 {
+        step(&mut p, n as f64 * h, h).unwrap();
+        let power = tau.dot(&p.data().qdot);
+        work += 0.5 * (power + power_prev) * h;
+        power_prev = power;
+    }
+    let gained = energy(&p);
+    let rel = (work - gained).abs() / gained;
+    assert!(
+        gained > 1e-3 && rel < 1e-5,
+        "work {work} vs energy {gained} ({rel:e})"
+    );
+}
+
+#[test]
+fn viscous_friction_dissipates() {
+    let mut p = Plant::new(&env()).unwrap();
+    p.set_real(vr::VISCOUS_FRICTION, 0.5).unwrap();
+    let logger = quiet();
+    p.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+        .unwrap();
+    set_tau(&mut p, [2.0, 2.0, -2.0, -2.0]);
+    for n in 0..200 {
+        step(&mut p, n as f64 * 1e-4, 1e-4).unwrap();
+    }
+    set_tau(&mut p, [0.0; 4]);
+    let mut last = energy(&p);
+    for n in 200..1200 {
+        step(&mut p, n as f64 * 1e-4, 1e-4).unwrap();
+        let e = energy(&p);
+        assert!(e <= last + 1e-15, "energy rose from {last} to {e}");
+        last = e;
+    }
+}
+
+#[test]
+fn one_big_step_agrees_with_many_small_ones() {
+    // ceil(h / max_step) sub-steps: a 10 ms step with max_step 100 us is 100 RK4 steps, the
+    // same as 100 calls of 100 us up to rounding.
+    let mut a = initialized([0.0; 3]);
+    let mut b = initialized([0.0; 3]);
+    set_tau(&mut a, [2.0, 0.0, -1.0, 0.5]);
+    set_tau(&mut b, [2.0, 0.0, -1.0, 0.5]);
+    step(&mut a, 0.0, 1e-2).unwrap();
+    for n in 0..100 {
+        step(&mut b, n as f64 * 1e-4, 1e-4).unwrap();
+    }
+    for i in 0..3 {
+        let (xa, xb) = (a.get_real(vr::X[i]).unwrap(), b.get_real(vr::X[i]).unwrap());
+        assert!((xa - xb).abs() < 1e-12, "{xa} vs {xb}");
+    }
+    assert_eq!(Plant::substeps(1e-4, 1e-4), 1);
+    assert_eq!(Plant::substeps(1e-2, 1e-4), 100);
+    assert_eq!(Plant::substeps(1.5e-4, 1e-4), 2);
+    assert_eq!(Plant::substeps(1e-5, 1e-4), 1);
+}
+
+#[test]
+fn leaving_the_workspace_is_discarded_and_leaves_the_state_unchanged() {
+    let mut p = initialized([0.0; 3]);
+    // Drive the plate hard along +x until a chain runs out of reach or into a singularity.
+    set_tau(&mut p, [-60.0, -60.0, 60.0, 60.0]);
+    let h = 1e-3;
+    let mut t = 0.0;
+    let failure = loop {
+        let before = p.get_real(vr::X[0]).unwrap();
+        match step(&mut p, t, h) {
+            Ok(()) => t += h,
+            Err(f) => {
+                assert_eq!(p.get_real(vr::X[0]).unwrap(), before);
+                break f;
+            }
+        }
+        assert!(t < 2.0, "never left the workspace");
+    };
+    match failure {
+        ModelFailure::Discard { message, terminate } => {
+            assert!(terminate);
+            assert!(
+                message.contains("singularity") || message.contains("out of reach"),
+                "{message}"
+            );
+        }
+        other => panic!("expected a discard, got {other:?}"),
+    }
+}
+
+#[test]
+fn refuses_non_finite_torques_and_bad_parameters() {
+    let mut p = initialized([0.0; 3]);
+    let e = p.set_real(vr::TAU[1], f64::NAN).unwrap_err();
+    assert_eq!(
+        e.message(),
+        "tau[2]: expected a finite torque but was NaN N m"
+    );
+    let e = p.set_real(vr::TAU[0], f64::INFINITY).unwrap_err();
+    assert!(e.message().contains("inf"));
+
+    let logger = quiet();
+    let mut q = Plant::new(&env()).unwrap();
+    q.set_real(vr::X0[0], 0.5).unwrap();
+    let e = q
+        .exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+        .unwrap_err();
+    assert!(
+        e.message().starts_with("X0 is not a usable initial pose"),
+        "{}",
+        e.message()
+    );
+
+    let mut q = Plant::new(&env()).unwrap();
+    q.set_real(vr::MAX_STEP, 0.0).unwrap();
+    let e = q
+        .exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+        .unwrap_err();
+    assert!(
+        e.message().starts_with("max_step: expected a positive"),
+        "{}",
+        e.message()
+    );
+
+    let mut q = Plant::new(&env()).unwrap();
+    q.set_real(vr::VISCOUS_FRICTION, -1.0).unwrap();
+    let e = q
+        .exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+        .unwrap_err();
+    assert!(e.message().contains("viscous_friction"), "{}", e.message());
+
+    let mut q = Plant::new(&env()).unwrap();
+    q.set_string(vr::PARAMETER_FILE, "/nonexistent/dualv.toml")
+        .unwrap();
+    let e = q
+        .exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+        .unwrap_err();
+    assert!(
+        e.message().contains("/nonexistent/dualv.toml"),
+        "{}",
+        e.message()
+    );
+}

@@ -1,0 +1,217 @@
+//! DualVPlant's variable table: value references, names, units. modelDescription.xml and
+//! documentation/index.html are written from it.
+
+use dualv_fmi2::{
+    BaseUnit, Causality, DefaultExperiment, Initial, ModelInfo, Start, Unit, VarType, Variability,
+    Variable,
+};
+
+/// Value references.
+pub mod vr {
+    /// Joint torques tau[1..4], inputs [N m].
+    pub const TAU: [u32; 4] = [1, 2, 3, 4];
+    /// Joint angles q[1..4] [rad].
+    pub const Q: [u32; 4] = [11, 12, 13, 14];
+    /// Joint rates qdot[1..4] [rad/s].
+    pub const QDOT: [u32; 4] = [21, 22, 23, 24];
+    /// Plate pose X[1..3] = x, y [m], theta [rad].
+    pub const X: [u32; 3] = [31, 32, 33];
+    /// Plate rate Xdot[1..3] [m/s, m/s, rad/s].
+    pub const XDOT: [u32; 3] = [41, 42, 43];
+    /// Initial pose X0[1..3].
+    pub const X0: [u32; 3] = [101, 102, 103];
+    /// Viscous joint friction [N m s/rad].
+    pub const VISCOUS_FRICTION: u32 = 111;
+    /// Coulomb joint friction [N m].
+    pub const COULOMB_FRICTION: u32 = 112;
+    /// Coulomb smoothing speed [rad/s].
+    pub const COULOMB_SMOOTHING: u32 = 113;
+    /// Rotor inertia per motor [kg m^2].
+    pub const ROTOR_INERTIA: u32 = 114;
+    /// Largest internal integration step [s].
+    pub const MAX_STEP: u32 = 120;
+    /// Smallest allowed crank-coupler transmission |sin(phi - q)|.
+    pub const SINGULARITY_MARGIN: u32 = 121;
+    /// Parameter file of the mechanism (String).
+    pub const PARAMETER_FILE: u32 = 130;
+}
+
+/// Default largest internal step [s]: the control period.
+pub const DEFAULT_MAX_STEP: f64 = 1e-4;
+/// Default singularity margin: |sin(phi_i - q_i)| >= 0.02, i.e. crank and coupler at least
+/// 1.15 deg from aligned.
+pub const DEFAULT_SINGULARITY_MARGIN: f64 = 0.02;
+/// Default Coulomb smoothing speed [rad/s] (the model's default).
+pub const DEFAULT_COULOMB_SMOOTHING: f64 = 1e-3;
+
+const fn real(
+    name: &'static str,
+    vr: u32,
+    causality: Causality,
+    unit: Option<&'static str>,
+    description: &'static str,
+    start: Option<f64>,
+) -> Variable {
+    let (variability, initial, start) = match (causality, start) {
+        (Causality::Parameter, Some(s)) => (Variability::Fixed, Initial::Exact, Start::Real(s)),
+        (Causality::Input, Some(s)) => (Variability::Continuous, Initial::None, Start::Real(s)),
+        _ => (Variability::Continuous, Initial::Calculated, Start::None),
+    };
+    Variable {
+        name,
+        vr,
+        ty: VarType::Real,
+        causality,
+        variability,
+        initial,
+        start,
+        unit,
+        display_unit: None,
+        description,
+        depends_on: &[],
+    }
+}
+
+use Causality::{Input, Output, Parameter};
+
+const VARIABLES: &[Variable] = &[
+    real("tau[1]", vr::TAU[0], Input, Some("N.m"), "Torque of motor 1", Some(0.0)),
+    real("tau[2]", vr::TAU[1], Input, Some("N.m"), "Torque of motor 2", Some(0.0)),
+    real("tau[3]", vr::TAU[2], Input, Some("N.m"), "Torque of motor 3", Some(0.0)),
+    real("tau[4]", vr::TAU[3], Input, Some("N.m"), "Torque of motor 4", Some(0.0)),
+    real("q[1]", vr::Q[0], Output, Some("rad"), "Angle of crank 1 from +x, counter-clockwise, in (-pi, pi]", None),
+    real("q[2]", vr::Q[1], Output, Some("rad"), "Angle of crank 2", None),
+    real("q[3]", vr::Q[2], Output, Some("rad"), "Angle of crank 3", None),
+    real("q[4]", vr::Q[3], Output, Some("rad"), "Angle of crank 4", None),
+    real("qdot[1]", vr::QDOT[0], Output, Some("rad/s"), "Rate of crank 1", None),
+    real("qdot[2]", vr::QDOT[1], Output, Some("rad/s"), "Rate of crank 2", None),
+    real("qdot[3]", vr::QDOT[2], Output, Some("rad/s"), "Rate of crank 3", None),
+    real("qdot[4]", vr::QDOT[3], Output, Some("rad/s"), "Rate of crank 4", None),
+    real("X[1]", vr::X[0], Output, Some("m"), "Plate centre x", None),
+    real("X[2]", vr::X[1], Output, Some("m"), "Plate centre y", None),
+    real("X[3]", vr::X[2], Output, Some("rad"), "Plate angle theta (0 with the plate axis along +y)", None),
+    real("Xdot[1]", vr::XDOT[0], Output, Some("m/s"), "Plate velocity along x", None),
+    real("Xdot[2]", vr::XDOT[1], Output, Some("m/s"), "Plate velocity along y", None),
+    real("Xdot[3]", vr::XDOT[2], Output, Some("rad/s"), "Plate angular velocity", None),
+    real("X0[1]", vr::X0[0], Parameter, Some("m"), "Initial plate x (the plate starts at rest)", Some(0.0)),
+    real("X0[2]", vr::X0[1], Parameter, Some("m"), "Initial plate y", Some(0.0)),
+    real("X0[3]", vr::X0[2], Parameter, Some("rad"), "Initial plate angle", Some(0.0)),
+    real("viscous_friction", vr::VISCOUS_FRICTION, Parameter, Some("N.m.s/rad"), "Viscous friction of each joint", Some(0.0)),
+    real("coulomb_friction", vr::COULOMB_FRICTION, Parameter, Some("N.m"), "Coulomb friction torque of each joint", Some(0.0)),
+    real("coulomb_smoothing", vr::COULOMB_SMOOTHING, Parameter, Some("rad/s"), "Joint speed below which Coulomb friction is smoothed as tanh(qdot / v)", Some(DEFAULT_COULOMB_SMOOTHING)),
+    real("rotor_inertia", vr::ROTOR_INERTIA, Parameter, Some("kg.m2"), "Rotor inertia added to each crank", Some(0.0)),
+    real("max_step", vr::MAX_STEP, Parameter, Some("s"), "Largest internal RK4 step: each doStep is split into ceil(h / max_step) equal steps", Some(DEFAULT_MAX_STEP)),
+    real("singularity_margin", vr::SINGULARITY_MARGIN, Parameter, None, "Smallest allowed |sin(phi_i - q_i)| of any chain; below it doStep is discarded", Some(DEFAULT_SINGULARITY_MARGIN)),
+    Variable {
+        name: "parameter_file",
+        vr: vr::PARAMETER_FILE,
+        ty: VarType::String,
+        causality: Parameter,
+        variability: Variability::Fixed,
+        initial: Initial::Exact,
+        start: Start::String(""),
+        unit: None,
+        display_unit: None,
+        description: "Mechanism parameter file (TOML or JSON, as read by dualv-model); empty for the built-in Dual-V. A relative path is taken from the resources folder. The friction and rotor parameters above override the file's.",
+        depends_on: &[],
+    },
+];
+
+const UNITS: &[Unit] = &[
+    Unit {
+        name: "N.m",
+        base: BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -2,
+            rad: 0,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "rad",
+        base: BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 0,
+            rad: 1,
+        },
+        display: &[("deg", 57.29577951308232)],
+    },
+    Unit {
+        name: "rad/s",
+        base: BaseUnit {
+            kg: 0,
+            m: 0,
+            s: -1,
+            rad: 1,
+        },
+        display: &[("deg/s", 57.29577951308232)],
+    },
+    Unit {
+        name: "m",
+        base: BaseUnit {
+            kg: 0,
+            m: 1,
+            s: 0,
+            rad: 0,
+        },
+        display: &[("mm", 1000.0)],
+    },
+    Unit {
+        name: "m/s",
+        base: BaseUnit {
+            kg: 0,
+            m: 1,
+            s: -1,
+            rad: 0,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "N.m.s/rad",
+        base: BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -1,
+            rad: -1,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "kg.m2",
+        base: BaseUnit {
+            kg: 1,
+            m: 2,
+            s: 0,
+            rad: 0,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "s",
+        base: BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 1,
+            rad: 0,
+        },
+        display: &[("ms", 1000.0)],
+    },
+];
+
+/// DualVPlant's description.
+pub static INFO: ModelInfo = ModelInfo {
+    model_name: "DualVPlant",
+    model_identifier: "DualVPlant",
+    description: "Dual-V planar 4-RRR manipulator: exact rigid-body dynamics driven by four joint torques",
+    documentation: "DualVPlant simulates the Dual-V, a planar parallel manipulator with four actuated RRR chains and three degrees of freedom (plate position x, y and angle theta). Its dynamics are the exact rigid-body model of dualv-model: cranks (with rotor inertia), couplers as rigid bodies with their own rotational inertia, the plate, viscous and smoothed Coulomb joint friction. The state is the plate pose X and rate Xdot; the joint angles are q = IK(X) in each chain's working mode, so the closure constraints hold exactly and cannot drift.
+
+Each doStep holds the four input torques constant over the step and integrates Xddot = M(X)^-1 (Jm^T (tau - tau_f) - h(X, Xdot) - g(X)) with the classical fixed-step fourth-order Runge-Kutta method, in ceil(h / max_step) equal sub-steps. Fixed-step RK4 is used because the dynamics are smooth and non-stiff at the default parameters (no contacts; Coulomb friction smoothed), because its error at 100 us is far below the model's own accuracy, and because a fixed step makes every run, and every FMU-state roll-back, reproducible bit for bit.
+
+The outputs are valid right after initialization: the plate starts at rest at X0 with q = IK(X0). A step that would take a chain out of reach (leaving the workspace) or closer than singularity_margin to a serial singularity, or that meets a parallel singularity, is discarded: doStep returns fmi2Discard, the outputs stay those at the start of the step, fmi2GetBooleanStatus(fmi2Terminated) is true and fmi2GetRealStatus(fmi2LastSuccessfulTime) gives the last good time. Non-finite torques are refused by fmi2SetReal with fmi2Error.",
+    units: UNITS,
+    enumerations: &[],
+    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-4 },
+    variables: VARIABLES,
+};
