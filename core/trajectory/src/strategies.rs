@@ -68,3 +68,15 @@ pub fn c2_timing(min_duration: f64) -> impl Strategy<Value = Timing> {
         }),
     ]
 }
+
+/// A proptest configuration with `cases` cases and a fixed seed (independent of
+/// PROPTEST_RNG_SEED), without failure-persistence files, so that CI runs are
+/// reproducible.
+pub fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_d0a1_0003),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
