@@ -165,3 +165,94 @@ mod tests {
         assert_eq!(outline.root_children, ["a", "b", "a"]);
     }
 }
+
+/// A minimal element tree (local names, namespace prefixes dropped) for documents whose
+/// prefixes vary between tools, such as SSP files.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Element {
+    pub name: String,
+    pub attributes: Vec<(String, String)>,
+    pub children: Vec<Element>,
+    /// 1-based line of the start tag.
+    pub line: usize,
+}
+
+impl Element {
+    pub fn attribute(&self, name: &str) -> Option<&str> {
+        self.attributes
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    pub fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
+        self.children.iter().filter(move |c| c.name == name)
+    }
+
+    pub fn child(&self, name: &str) -> Option<&Element> {
+        self.children.iter().find(|c| c.name == name)
+    }
+}
+
+/// Parses a well-formed document into an [`Element`] tree.
+pub(crate) fn parse_tree(text: &str, path: &Path) -> Result<Element> {
+    check_well_formed(text, path)?;
+    let mut reader = Reader::from_str(text);
+    let mut stack: Vec<Element> = Vec::new();
+    let syntax = |offset: usize, message: String| {
+        let (line, column) = line_column(text, offset);
+        Error::XmlSyntax {
+            path: path.to_path_buf(),
+            line,
+            column,
+            element: None,
+            message,
+        }
+    };
+    loop {
+        let offset = reader.buffer_position() as usize;
+        match reader.read_event() {
+            Err(e) => return Err(syntax(reader.error_position() as usize, e.to_string())),
+            Ok(Event::Eof) => break,
+            Ok(ref event @ (Event::Start(ref start) | Event::Empty(ref start))) => {
+                let mut attributes = Vec::new();
+                for attribute in start.attributes() {
+                    let attribute =
+                        attribute.map_err(|e| syntax(offset, format!("bad attribute: {e}")))?;
+                    let key = local_name(attribute.key.as_ref());
+                    if attribute.key.as_ref().starts_with("xmlns") {
+                        continue;
+                    }
+                    let value = attribute
+                        .normalized_value(quick_xml::XmlVersion::Implicit1_0)
+                        .map_err(|e| syntax(offset, format!("bad attribute value: {e}")))?;
+                    attributes.push((key, value.into_owned()));
+                }
+                let element = Element {
+                    name: local_name(start.name().as_ref()),
+                    attributes,
+                    children: Vec::new(),
+                    line: line_column(text, offset).0,
+                };
+                if matches!(event, Event::Start(_)) {
+                    stack.push(element);
+                } else if let Some(parent) = stack.last_mut() {
+                    parent.children.push(element);
+                } else {
+                    return Ok(element);
+                }
+            }
+            Ok(Event::End(_)) => {
+                let Some(done) = stack.pop() else {
+                    return Err(syntax(offset, "unexpected end tag".to_string()));
+                };
+                match stack.last_mut() {
+                    Some(parent) => parent.children.push(done),
+                    None => return Ok(done),
+                }
+            }
+            Ok(_) => {}
+        }
+    }
+    Err(syntax(text.len(), "no root element".to_string()))
+}

@@ -6,6 +6,8 @@
 mod parse;
 mod raw;
 
+pub use parse::{parse_boolean, parse_real};
+
 use std::fmt;
 
 /// A parsed and checked FMI 2.0 model description (co-simulation only).

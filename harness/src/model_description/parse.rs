@@ -79,7 +79,7 @@ impl Ctx<'_> {
 }
 
 /// Parses an xs:double (including INF, -INF, NaN).
-pub(crate) fn parse_real(text: &str) -> Option<f64> {
+pub fn parse_real(text: &str) -> Option<f64> {
     match text.trim() {
         "INF" => Some(f64::INFINITY),
         "-INF" => Some(f64::NEG_INFINITY),
@@ -89,7 +89,7 @@ pub(crate) fn parse_real(text: &str) -> Option<f64> {
 }
 
 /// Parses an xs:boolean.
-pub(crate) fn parse_boolean(text: &str) -> Option<bool> {
+pub fn parse_boolean(text: &str) -> Option<bool> {
     match text.trim() {
         "true" | "1" => Some(true),
         "false" | "0" => Some(false),

@@ -1,0 +1,233 @@
+//! Running one FMU alone: the test-fixture lag against its closed-form solution, the
+//! Discard/terminated path, and every import failure as a clear error.
+mod common;
+
+use dualv_harness::{simulate, Error, SimulationOptions, StopReason, System};
+
+fn options(stop: f64, step: f64) -> SimulationOptions {
+    SimulationOptions {
+        stop_time: Some(stop),
+        step_size: Some(step),
+        ..SimulationOptions::default()
+    }
+}
+
+#[test]
+fn lag_step_response_matches_the_closed_form_on_the_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
+    system
+        .apply_settings(&[
+            ("u".into(), "1".into()),
+            ("a".into(), "-2".into()),
+            ("b".into(), "2".into()),
+        ])
+        .unwrap();
+    let h = 0.01;
+    let result = simulate(&system, &options(1.0, h)).unwrap();
+    assert!(result.completed(), "{:?}", result.stop);
+    assert_eq!(result.steps, 100);
+    assert_eq!(result.rows(), 101);
+    assert_eq!(result.names(), ["y", "steps", "positive"]);
+    let time = result.time();
+    let y = result.column("y").unwrap();
+    let steps = result.column("steps").unwrap();
+    let positive = result.column("positive").unwrap();
+    for (n, ((t, y), s)) in time.iter().zip(&y).zip(&steps).enumerate() {
+        // The grid is t_0 + n h, not an accumulated sum.
+        assert_eq!(t.to_bits(), (n as f64 * h).to_bits());
+        // x' = -2 x + 2 u, u = 1, x(0) = 0: exact zero-order-hold solution.
+        let exact = 1.0 - (-2.0 * t).exp();
+        assert!((y - exact).abs() < 1e-12, "t={t}: {y} vs {exact}");
+        assert_eq!(*s, n as f64);
+    }
+    assert_eq!(positive[0], 0.0);
+    assert!(positive[1..].iter().all(|&p| p == 1.0));
+}
+
+#[test]
+fn archive_and_folder_give_identical_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let (lag_fmu, _) = common::fixture_archives(dir.path());
+    let folder = System::open(&dir.path().join("src/LinearLag"), None).unwrap();
+    let archive = System::open(&lag_fmu, None).unwrap();
+    let mut a = folder;
+    let mut b = archive;
+    for s in [&mut a, &mut b] {
+        s.apply_settings(&[("u".into(), "0.5".into()), ("x0".into(), "2".into())])
+            .unwrap();
+    }
+    let ra = simulate(&a, &options(0.3, 0.001)).unwrap();
+    let rb = simulate(&b, &options(0.3, 0.001)).unwrap();
+    assert_eq!(ra.column("y").unwrap(), rb.column("y").unwrap());
+    // x0 = 2 decays towards u = 0.5.
+    let y = ra.column("y").unwrap();
+    assert_eq!(y[0], 2.0);
+    assert!(y.windows(2).all(|w| w[1] < w[0]));
+}
+
+#[test]
+fn discard_with_terminated_ends_the_run_at_the_last_good_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
+    system
+        .apply_settings(&[("discard_at".into(), "0.5".into())])
+        .unwrap();
+    let result = simulate(&system, &options(1.0, 0.1)).unwrap();
+    match &result.stop {
+        StopReason::Terminated { component, time } => {
+            assert_eq!(component, "LinearLag");
+            assert!((time - 0.5).abs() < 1e-12);
+        }
+        other => panic!("unexpected stop {other:?}"),
+    }
+    assert_eq!(result.steps, 5);
+    let last = *result.time().last().unwrap();
+    assert!((last - 0.5).abs() < 1e-12, "{last}");
+}
+
+#[test]
+fn csv_has_a_time_column_and_one_column_per_variable() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
+    system.apply_settings(&[("u".into(), "1".into())]).unwrap();
+    let mut o = options(0.02, 0.01);
+    o.outputs = Some(vec![
+        "y".into(),
+        "steps".into(),
+        "positive".into(),
+        "a".into(),
+    ]);
+    let result = simulate(&system, &o).unwrap();
+    let csv = dir.path().join("out.csv");
+    result.write_csv(&csv).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "\"time\",\"y\",\"steps\",\"positive\",\"a\"");
+    assert_eq!(lines[1], "0,0,0,0,-1");
+    let fields: Vec<&str> = lines[2].split(',').collect();
+    assert_eq!(fields[0], "0.01");
+    let y: f64 = fields[1].parse().unwrap();
+    assert_eq!(y, 1.0 - (-0.01f64).exp());
+    assert_eq!(&fields[2..], ["1", "1", "-1"]);
+    assert_eq!(lines.len(), 4);
+}
+
+#[test]
+fn missing_binary_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = common::fmu_folder(
+        dir.path(),
+        "NoBinary",
+        &common::lag_xml(),
+        None,
+        "LinearLag",
+    );
+    let system = System::open(&folder, None).unwrap();
+    let err = simulate(&system, &options(1.0, 0.1)).unwrap_err();
+    assert!(matches!(err, Error::MissingBinary { .. }), "{err}");
+    assert!(
+        err.to_string().contains("binaries/linux64/LinearLag.so"),
+        "{err}"
+    );
+}
+
+#[test]
+fn missing_function_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = common::fmu_folder(
+        dir.path(),
+        "NoDoStep",
+        &common::lag_xml(),
+        Some("linear_no_dostep"),
+        "LinearLag",
+    );
+    let system = System::open(&folder, None).unwrap();
+    match simulate(&system, &options(1.0, 0.1)) {
+        Err(Error::MissingFunction { function, .. }) => assert_eq!(function, "fmi2DoStep"),
+        other => panic!("unexpected {other:?}"),
+    }
+}
+
+#[test]
+fn corrupt_binary_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = common::lag_folder(dir.path());
+    std::fs::write(
+        folder.join("binaries/linux64/LinearLag.so"),
+        b"not a library",
+    )
+    .unwrap();
+    let system = System::open(&folder, None).unwrap();
+    let err = simulate(&system, &options(1.0, 0.1)).unwrap_err();
+    assert!(matches!(err, Error::LoadLibrary { .. }), "{err}");
+}
+
+#[test]
+fn wrong_guid_fails_instantiation_with_the_fmus_own_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = common::lag_xml().replace(common::LAG_GUID, "{00000000-0000-0000-0000-000000000000}");
+    let folder = common::fmu_folder(
+        dir.path(),
+        "WrongGuid",
+        &xml,
+        Some("linear_lag"),
+        "LinearLag",
+    );
+    let system = System::open(&folder, None).unwrap();
+    match simulate(&system, &options(1.0, 0.1)) {
+        Err(Error::InstantiateFailed { log, .. }) => {
+            // The message went through the variadic logger shim with its %s arguments.
+            let joined = log.join("\n");
+            assert!(
+                joined.contains(&format!("expected {} but was {{00000000", common::LAG_GUID)),
+                "{joined}"
+            );
+        }
+        other => panic!("unexpected {other:?}"),
+    }
+}
+
+#[test]
+fn fmu_archive_without_model_description_or_not_a_zip_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let not_zip = dir.path().join("broken.fmu");
+    std::fs::write(&not_zip, b"PK but not really").unwrap();
+    let err = System::open(&not_zip, None).unwrap_err();
+    assert!(matches!(err, Error::Archive { .. }), "{err}");
+    let empty = dir.path().join("empty");
+    std::fs::create_dir_all(empty.join("binaries")).unwrap();
+    let err = System::open(&empty, None).unwrap_err();
+    assert!(err.to_string().contains("no modelDescription.xml"), "{err}");
+}
+
+#[test]
+fn settings_are_checked_against_the_model_description() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
+    let err = system
+        .apply_settings(&[("nope".into(), "1".into())])
+        .unwrap_err();
+    assert!(matches!(err, Error::UnknownVariable { .. }), "{err}");
+    let err = system
+        .apply_settings(&[("y".into(), "1".into())])
+        .unwrap_err();
+    assert!(err.to_string().contains("settable"), "{err}");
+    let err = system
+        .apply_settings(&[("a".into(), "fast".into())])
+        .unwrap_err();
+    assert!(err.to_string().contains("expected a real number"), "{err}");
+    let mut o = options(1.0, 0.1);
+    o.outputs = Some(vec!["label".into()]);
+    assert!(simulate(&system, &o).is_err());
+    o.outputs = Some(vec!["z".into()]);
+    assert!(matches!(
+        simulate(&system, &o),
+        Err(Error::UnknownVariable { .. })
+    ));
+    let o = options(1.0, -0.1);
+    assert!(matches!(
+        simulate(&system, &o),
+        Err(Error::InvalidExperiment { .. })
+    ));
+}
