@@ -7,7 +7,11 @@ use std::process::Command;
 /// extra preprocessor flags.
 const FIXTURES: &[(&str, &str, &[&str])] = &[
     ("linear_lag", "{8c4e810f-3df3-4a00-8276-176fa3c9f000}", &[]),
-    ("linear_gain", "{8c4e810f-3df3-4a00-8276-176fa3c9f001}", &[]),
+    (
+        "linear_gain",
+        "{8c4e810f-3df3-4a00-8276-176fa3c9f001}",
+        &["-DFIXTURE_GAIN"],
+    ),
     (
         "linear_no_dostep",
         "{8c4e810f-3df3-4a00-8276-176fa3c9f000}",

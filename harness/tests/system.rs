@@ -1,0 +1,235 @@
+//! Systems from SSP descriptions: ordering by direct feedthrough, Gauss-Seidel and Jacobi
+//! against recurrences computed here, `.ssp` archives, and every malformed system as a
+//! clear error.
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use dualv_harness::order::gauss_seidel_order;
+use dualv_harness::{simulate, Algorithm, Error, SimulationOptions, System};
+
+/// A temp dir with both fixture FMUs, lag.ssv and the named SSD fixture.
+fn setup(ssd: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    common::fixture_archives(dir.path());
+    let src = common::fixtures().join("ssd");
+    std::fs::copy(src.join("lag.ssv"), dir.path().join("lag.ssv")).unwrap();
+    let path = dir.path().join(format!("{ssd}.ssd"));
+    std::fs::copy(src.join(format!("{ssd}.ssd")), &path).unwrap();
+    (dir, path)
+}
+
+fn open(ssd: &str) -> Result<System, Error> {
+    let (_dir, path) = setup(ssd);
+    System::open(&path, None)
+}
+
+#[test]
+fn feedback_system_is_read_with_parameters_from_the_ssd_and_the_ssv() {
+    let (_dir, path) = setup("feedback");
+    let system = System::open(&path, None).unwrap();
+    assert_eq!(system.name, "Feedback");
+    assert_eq!(system.components.len(), 2);
+    assert_eq!(system.connections.len(), 2);
+    assert_eq!(system.default_step_size, Some(0.01));
+    assert_eq!(system.default_stop_time, Some(1.0));
+    let lag = &system.components[1];
+    assert_eq!(lag.name, "lag");
+    assert_eq!(lag.start_values.len(), 2);
+    assert!(
+        lag.start_values[0].origin.ends_with("lag.ssv:5"),
+        "{}",
+        lag.start_values[0].origin
+    );
+    // The gain feeds u through to y, so it must follow the lag that drives it.
+    assert_eq!(gauss_seidel_order(&system).unwrap(), vec![1, 0]);
+    assert_eq!(
+        system.qualified_name(system.lookup("lag.y").unwrap()),
+        "lag.y"
+    );
+    assert!(system.lookup("y").is_none());
+}
+
+#[test]
+fn gauss_seidel_feedback_follows_the_sampled_recurrence() {
+    let (_dir, path) = setup("feedback");
+    let system = System::open(&path, None).unwrap();
+    let result = simulate(&system, &SimulationOptions::default()).unwrap();
+    assert!(result.completed());
+    assert_eq!(result.steps, 100);
+    let h: f64 = 0.01;
+    let x = result.column("lag.y").unwrap();
+    let g = result.column("gain.y").unwrap();
+    // The lag sees u_n = gain.y(t_n) = -x_n: x_{n+1} = e^{-h} x_n - (1 - e^{-h}) x_n.
+    let mut expected = 1.0f64;
+    for n in 0..=100 {
+        assert!(
+            (x[n] - expected).abs() < 1e-13,
+            "n={n}: {} vs {expected}",
+            x[n]
+        );
+        // The gain, stepped after the lag, outputs -x at the same point.
+        assert_eq!(g[n], -x[n]);
+        expected = (-h).exp() * expected - (1.0 - (-h).exp()) * expected;
+    }
+    // And the sampled loop stays near the continuous x' = -2x.
+    assert!((x[100] - (-2.0f64).exp()).abs() < 2e-3);
+}
+
+#[test]
+fn jacobi_feedback_sees_every_output_one_step_late() {
+    let (_dir, path) = setup("feedback");
+    let system = System::open(&path, None).unwrap();
+    let options = SimulationOptions {
+        algorithm: Algorithm::Jacobi,
+        ..SimulationOptions::default()
+    };
+    let result = simulate(&system, &options).unwrap();
+    let x = result.column("lag.y").unwrap();
+    let g = result.column("gain.y").unwrap();
+    let e = (-0.01f64).exp();
+    // u_0 = -x_0, u_n = gain.y(t_n) = -x_{n-1}.
+    let mut xs = vec![1.0f64];
+    let mut gs = vec![-1.0f64];
+    for n in 0..100 {
+        let u = gs[n];
+        xs.push(e * xs[n] + (1.0 - e) * u);
+        gs.push(-xs[n]);
+    }
+    for n in 0..=100 {
+        assert!((x[n] - xs[n]).abs() < 1e-13, "n={n}");
+        assert!((g[n] - gs[n]).abs() < 1e-13, "n={n}");
+    }
+}
+
+#[test]
+fn ssp_archive_runs_like_the_ssd_beside_its_fmus() {
+    let (dir, path) = setup("feedback");
+    // An .ssp holds SystemStructure.ssd at its root, here with the FMUs beside it.
+    let pack = dir.path().join("pack");
+    std::fs::create_dir_all(&pack).unwrap();
+    std::fs::copy(&path, pack.join("SystemStructure.ssd")).unwrap();
+    for f in ["LinearLag.fmu", "LinearGain.fmu", "lag.ssv"] {
+        std::fs::copy(dir.path().join(f), pack.join(f)).unwrap();
+    }
+    let ssp = common::zip_folder(&pack, &dir.path().join("feedback.ssp"));
+    let a = simulate(
+        &System::open(&path, None).unwrap(),
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let b = simulate(
+        &System::open(&ssp, None).unwrap(),
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(a.column("lag.y"), b.column("lag.y"));
+}
+
+#[test]
+fn fmu_dir_overrides_where_component_sources_are_found() {
+    let (dir, _) = setup("feedback");
+    let elsewhere = tempfile::tempdir().unwrap();
+    let ssd = elsewhere.path().join("feedback.ssd");
+    std::fs::copy(dir.path().join("feedback.ssd"), &ssd).unwrap();
+    std::fs::copy(dir.path().join("lag.ssv"), elsewhere.path().join("lag.ssv")).unwrap();
+    assert!(System::open(&ssd, None).is_err());
+    let system = System::open(&ssd, Some(dir.path())).unwrap();
+    assert_eq!(system.components.len(), 2);
+}
+
+/// The fixture, the element its error names, and a phrase of the message.
+const INVALID: &[(&str, &str, &str)] = &[
+    (
+        "unknown_variable",
+        "Connection lag.y -> gain.v",
+        "has no variable \"v\"",
+    ),
+    (
+        "type_mismatch",
+        "Connection lag.steps -> gain.u",
+        "type mismatch: Integer output",
+    ),
+    (
+        "connector_type_mismatch",
+        "Connector \"y\"",
+        "type mismatch: the connector is Integer",
+    ),
+    (
+        "unknown_component",
+        "Connection lag.y -> gian.u",
+        "no component named \"gian\"",
+    ),
+    (
+        "into_output",
+        "Connection lag.y -> gain.y",
+        "a connection ends at an input",
+    ),
+    (
+        "parameter_type_mismatch",
+        "Parameter \"d\"",
+        "type mismatch",
+    ),
+    ("missing_fmu", "Component \"lag\"", "no FMU at"),
+];
+
+#[test]
+fn every_invalid_system_is_refused_naming_the_element() {
+    for (name, element, phrase) in INVALID {
+        match open(name) {
+            Ok(_) => panic!("{name}: accepted"),
+            Err(Error::SystemDescription {
+                element: e,
+                message,
+                ..
+            }) => {
+                assert!(e.contains(element), "{name}: {e:?} lacks {element:?}");
+                assert!(
+                    message.contains(phrase),
+                    "{name}: {message:?} lacks {phrase:?}"
+                );
+            }
+            Err(other) => panic!("{name}: unexpected {other}"),
+        }
+    }
+}
+
+#[test]
+fn malformed_ssd_reports_the_line() {
+    match open("malformed") {
+        Err(Error::XmlSyntax { line, .. }) => assert_eq!(line, 40),
+        other => panic!("unexpected {other:?}"),
+    }
+}
+
+#[test]
+fn algebraic_loop_is_reported_with_its_variables() {
+    let system = open("algebraic_loop").unwrap();
+    for algorithm in [Algorithm::GaussSeidel, Algorithm::Jacobi] {
+        let options = SimulationOptions {
+            algorithm,
+            ..SimulationOptions::default()
+        };
+        match simulate(&system, &options) {
+            Err(Error::AlgebraicLoop { cycle }) => {
+                assert_eq!(cycle.len(), 4, "{cycle:?}");
+                for v in ["lag.y", "gain.u", "gain.y", "lag.u"] {
+                    assert!(cycle.iter().any(|c| c == v), "{cycle:?} lacks {v}");
+                }
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn command_line_settings_override_the_ssd() {
+    let (_dir, path) = setup("feedback");
+    let mut system = System::open(&path, None).unwrap();
+    system
+        .apply_settings(&[("lag.x0".into(), "2".into())])
+        .unwrap();
+    let result = simulate(&system, &SimulationOptions::default()).unwrap();
+    assert_eq!(result.column("lag.y").unwrap()[0], 2.0);
+    let _ = Path::new("");
+}
