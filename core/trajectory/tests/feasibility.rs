@@ -113,3 +113,31 @@ fn tight_limits_name_segment_time_pose_and_limit() {
         Limit::InvalidLimits
     ));
 }
+
+proptest::proptest! {
+    #![proptest_config(dualv_trajectory::strategies::config(32))]
+
+    /// The shared strategy's shapes are inside the workspace: a program through any of
+    /// them, with any timing, is feasible under the default limits.
+    #[test]
+    fn strategy_shapes_are_feasible(
+        spec in dualv_trajectory::strategies::shape_spec(),
+        timing in dualv_trajectory::strategies::timing(0.5),
+    ) {
+        let model = Model::dual_v();
+        let program = dualv_trajectory::ProgramSpec {
+            name: None,
+            start: [0.0, 0.0, 0.0],
+            segments: vec![
+                dualv_trajectory::SegmentSpec::Move { duration: 1.0, to: None, label: None },
+                dualv_trajectory::SegmentSpec::Shape { duration: 0.5, shape: spec, label: None },
+                dualv_trajectory::SegmentSpec::Move { duration: 1.0, to: Some([0.0, 0.0, 0.0]), label: None },
+            ],
+        };
+        let program = Program::build(&program, timing).unwrap();
+        let limits = Limits { step: 1e-3, ..Limits::for_model(&model) };
+        if let Err(v) = feasibility::check(&program, &model, &limits) {
+            proptest::prop_assert!(false, "{v}");
+        }
+    }
+}

@@ -58,7 +58,7 @@ pub fn continuous_at(
     for i in 0..n {
         let change = diff(i, right[i], left[i]).abs();
         let allowed = 4.0 * SMALL * slope[i] + 1e-10;
-        if !(change <= allowed) {
+        if change.is_nan() || change > allowed {
             return Err(Discontinuity {
                 time: t0,
                 component: i,
