@@ -1,2 +1,15 @@
 //! DualVController FMU: trajectory generator and controller behind the FMI 2.0 CS C ABI.
+//!
+//! The variable table is in [`variables`], the model in [`controller`]; the 34 FMI
+//! functions come from [`dualv_fmi2::export_fmi2!`].
 #![deny(missing_docs)]
+
+pub mod controller;
+pub mod variables;
+
+pub use controller::ControllerFmu;
+
+dualv_fmi2::export_fmi2!(controller::ControllerFmu);
+
+#[cfg(test)]
+mod tests;

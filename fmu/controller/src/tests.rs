@@ -1,0 +1,69 @@
+//! The controller's model-level tests: its XML (here and at the repository root) and its
+//! defaults.
+
+use std::path::Path;
+
+use dualv_fmi2::conformance::{check_generated_file, compare, start_value_problems};
+use dualv_fmi2::{xml, Environment};
+
+use crate::controller::ControllerFmu;
+use crate::variables::{vr, DEFAULT_KD, DEFAULT_KP, HOME_Q, INFO};
+
+fn env() -> Environment {
+    Environment {
+        instance_name: "test".into(),
+        resource_dir: Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("resources")),
+    }
+}
+
+#[test]
+fn committed_xml_here_and_at_the_root_match_the_variable_table() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let generated = xml::model_description(&INFO);
+    for path in [
+        dir.join("modelDescription.xml"),
+        dir.join("../../modelDescription.xml"),
+    ] {
+        if let Some(p) = check_generated_file(&path, &generated) {
+            panic!("{p}");
+        }
+        let committed = std::fs::read_to_string(&path).unwrap();
+        let problems = compare(&INFO, &committed);
+        assert!(problems.is_empty(), "{}: {problems:#?}", path.display());
+    }
+    if let Some(p) = check_generated_file(
+        &dir.join("documentation/index.html"),
+        &xml::documentation(&INFO),
+    ) {
+        panic!("{p}");
+    }
+    assert!(start_value_problems::<ControllerFmu>(&env()).is_empty());
+    for (i, r) in vr::TAU.iter().enumerate() {
+        assert_eq!(INFO.variable(*r).unwrap().name, format!("tau[{}]", i + 1));
+    }
+    for (i, r) in vr::X_EST.iter().enumerate() {
+        assert_eq!(INFO.variable(*r).unwrap().name, format!("X_est[{}]", i + 1));
+    }
+}
+
+#[test]
+fn start_values_are_the_libraries_defaults() {
+    let model = dualv_model::Model::dual_v();
+    let config = dualv_control::ControllerConfig::for_model(&model).unwrap();
+    assert_eq!(config.kp[0], DEFAULT_KP);
+    assert_eq!(config.kd[0], DEFAULT_KD);
+    assert_eq!(config.velocity_cutoff, 400.0);
+    assert_eq!(config.max_joint_error, 0.1);
+    assert_eq!(config.torque_limit, 127.0);
+    let q = dualv_model::inverse_kinematics(&model, &model.home_pose()).unwrap();
+    for (a, b) in q.iter().zip(HOME_Q) {
+        assert!((a - b).abs() < 1e-12);
+    }
+    // The shipped reference program is the library's.
+    let shipped = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/reference.toml"),
+    )
+    .unwrap();
+    let spec = dualv_trajectory::ProgramSpec::from_toml_str(&shipped).unwrap();
+    assert_eq!(spec, dualv_trajectory::ProgramSpec::reference());
+}

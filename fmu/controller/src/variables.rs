@@ -1,0 +1,333 @@
+//! DualVController's variable table: value references, names, units, enumerations.
+//! modelDescription.xml (also the repository root's) and documentation/index.html are
+//! written from it.
+
+use dualv_fmi2::{
+    BaseUnit, Causality, DefaultExperiment, Enumeration, Initial, ModelInfo, Start, Unit, VarType,
+    Variability, Variable,
+};
+
+/// Value references.
+pub mod vr {
+    /// Measured joint angles q[1..4], inputs [rad].
+    pub const Q: [u32; 4] = [1, 2, 3, 4];
+    /// Motor torques tau[1..4] [N m].
+    pub const TAU: [u32; 4] = [11, 12, 13, 14];
+    /// Desired joint angles q_d[1..4] [rad].
+    pub const Q_D: [u32; 4] = [21, 22, 23, 24];
+    /// Desired pose X_d[1..3].
+    pub const X_D: [u32; 3] = [31, 32, 33];
+    /// Desired rate Xdot_d[1..3].
+    pub const XDOT_D: [u32; 3] = [41, 42, 43];
+    /// Desired acceleration Xddot_d[1..3].
+    pub const XDDOT_D: [u32; 3] = [51, 52, 53];
+    /// Pose estimated from q by forward kinematics, X_est[1..3].
+    pub const X_EST: [u32; 3] = [61, 62, 63];
+    /// Norm of the null-space torque before projection [N m].
+    pub const TAU_INTERNAL: u32 = 70;
+    /// Path parameter lambda.
+    pub const LAMBDA: u32 = 71;
+    /// Segment index (Integer, 1-based).
+    pub const SEGMENT: u32 = 72;
+    /// Fault latched (Boolean).
+    pub const FAULT: u32 = 73;
+    /// kp [N m/rad].
+    pub const KP: u32 = 101;
+    /// kd [N m s/rad].
+    pub const KD: u32 = 102;
+    /// Velocity filter cutoff [Hz].
+    pub const VELOCITY_CUTOFF: u32 = 103;
+    /// Timing (Enumeration).
+    pub const TIMING: u32 = 104;
+    /// Blend time [s].
+    pub const BLEND_TIME: u32 = 105;
+    /// Feedforward (Enumeration).
+    pub const FEEDFORWARD: u32 = 106;
+    /// Projection on (Boolean).
+    pub const PROJECTION: u32 = 107;
+    /// Torque limit [N m].
+    pub const TORQUE_LIMIT: u32 = 108;
+    /// Program (String).
+    pub const PROGRAM: u32 = 109;
+    /// Control period [s].
+    pub const PERIOD: u32 = 110;
+    /// Tracking-error fault limit [rad].
+    pub const MAX_JOINT_ERROR: u32 = 111;
+}
+
+/// Default kp [N m/rad]: dualv-control's gains for a 20 Hz critically damped slowest mode.
+pub const DEFAULT_KP: f64 = 1787.5049643080822;
+/// Default kd [N m s/rad].
+pub const DEFAULT_KD: f64 = 28.449025087093325;
+/// q = IK(home) [rad]: the inputs' start values, so that the FMU also runs alone.
+pub const HOME_Q: [f64; 4] = [
+    0.6485331266956497,
+    2.493059526894143,
+    -2.493059526894143,
+    -0.6485331266956497,
+];
+
+/// Items of the Timing enumeration.
+pub mod timing {
+    /// lambda affine in t (the paper's eq. 9-11).
+    pub const CLASSICAL: i32 = 1;
+    /// The paper's trapezoidal velocity profile (eq. 16).
+    pub const TRAPEZOID: i32 = 2;
+    /// The jerk-continuous (C3) trapezoid.
+    pub const TRAPEZOID_C3: i32 = 3;
+}
+
+/// Items of the Feedforward enumeration.
+pub mod feedforward {
+    /// PD only.
+    pub const NONE: i32 = 1;
+    /// The paper's model tau_1 + tau_2 + tau_3 (eq. 3).
+    pub const PAPER: i32 = 2;
+    /// The paper's model without tau_3.
+    pub const PAPER_NO_TAU3: i32 = 3;
+    /// The exact rigid-body model.
+    pub const EXACT: i32 = 4;
+}
+
+const fn var(
+    name: &'static str,
+    vr: u32,
+    ty: VarType,
+    causality: Causality,
+    unit: Option<&'static str>,
+    description: &'static str,
+    start: Start,
+) -> Variable {
+    let (variability, initial) = match (causality, ty) {
+        (Causality::Parameter, _) => (Variability::Fixed, Initial::Exact),
+        (Causality::Input, _) => (Variability::Continuous, Initial::None),
+        (_, VarType::Real) => (Variability::Continuous, Initial::Calculated),
+        _ => (Variability::Discrete, Initial::Calculated),
+    };
+    Variable {
+        name,
+        vr,
+        ty,
+        causality,
+        variability,
+        initial,
+        start,
+        unit,
+        display_unit: None,
+        description,
+        depends_on: &[],
+    }
+}
+
+use Causality::{Input, Output, Parameter};
+use VarType::Real;
+
+const fn out(
+    name: &'static str,
+    vr: u32,
+    unit: &'static str,
+    description: &'static str,
+) -> Variable {
+    var(name, vr, Real, Output, Some(unit), description, Start::None)
+}
+
+/// An output computed from the measured angles at the same instant (direct feedthrough).
+const fn fed(mut v: Variable) -> Variable {
+    v.depends_on = &vr::Q;
+    v
+}
+
+const VARIABLES: &[Variable] = &[
+    var("q[1]", vr::Q[0], Real, Input, Some("rad"), "Measured angle of crank 1", Start::Real(HOME_Q[0])),
+    var("q[2]", vr::Q[1], Real, Input, Some("rad"), "Measured angle of crank 2", Start::Real(HOME_Q[1])),
+    var("q[3]", vr::Q[2], Real, Input, Some("rad"), "Measured angle of crank 3", Start::Real(HOME_Q[2])),
+    var("q[4]", vr::Q[3], Real, Input, Some("rad"), "Measured angle of crank 4", Start::Real(HOME_Q[3])),
+    fed(out("tau[1]", vr::TAU[0], "N.m", "Torque command of motor 1")),
+    fed(out("tau[2]", vr::TAU[1], "N.m", "Torque command of motor 2")),
+    fed(out("tau[3]", vr::TAU[2], "N.m", "Torque command of motor 3")),
+    fed(out("tau[4]", vr::TAU[3], "N.m", "Torque command of motor 4")),
+    out("q_d[1]", vr::Q_D[0], "rad", "Desired angle of crank 1, IK(X_d)"),
+    out("q_d[2]", vr::Q_D[1], "rad", "Desired angle of crank 2"),
+    out("q_d[3]", vr::Q_D[2], "rad", "Desired angle of crank 3"),
+    out("q_d[4]", vr::Q_D[3], "rad", "Desired angle of crank 4"),
+    out("X_d[1]", vr::X_D[0], "m", "Desired plate x"),
+    out("X_d[2]", vr::X_D[1], "m", "Desired plate y"),
+    out("X_d[3]", vr::X_D[2], "rad", "Desired plate angle theta"),
+    out("Xdot_d[1]", vr::XDOT_D[0], "m/s", "Desired plate velocity along x"),
+    out("Xdot_d[2]", vr::XDOT_D[1], "m/s", "Desired plate velocity along y"),
+    out("Xdot_d[3]", vr::XDOT_D[2], "rad/s", "Desired plate angular velocity"),
+    out("Xddot_d[1]", vr::XDDOT_D[0], "m/s2", "Desired plate acceleration along x"),
+    out("Xddot_d[2]", vr::XDDOT_D[1], "m/s2", "Desired plate acceleration along y"),
+    out("Xddot_d[3]", vr::XDDOT_D[2], "rad/s2", "Desired plate angular acceleration"),
+    fed(out("X_est[1]", vr::X_EST[0], "m", "Plate x from forward kinematics of the measured angles")),
+    fed(out("X_est[2]", vr::X_EST[1], "m", "Plate y from forward kinematics of the measured angles")),
+    fed(out("X_est[3]", vr::X_EST[2], "rad", "Plate angle from forward kinematics of the measured angles")),
+    fed(out("tau_internal", vr::TAU_INTERNAL, "N.m", "Norm of the null-space (internal-force) component of the torque before projection")),
+    var("lambda", vr::LAMBDA, Real, Output, None, "Path parameter: lambda in [0, 2 pi] rad on a shape, the move's progress in [0, 1] on a move, 0 at rest", Start::None),
+    var("segment", vr::SEGMENT, VarType::Integer, Output, None, "Program segment of the last tick, 1-based", Start::None),
+    fed(var("fault", vr::FAULT, VarType::Boolean, Output, None, "True once the controller has faulted (tracking error, non-finite measurement, ...): it then sends zero torque; the reason is logged", Start::None)),
+    var("kp", vr::KP, Real, Parameter, Some("N.m/rad"), "Proportional gain, the same for every joint (eq. 17)", Start::Real(DEFAULT_KP)),
+    var("kd", vr::KD, Real, Parameter, Some("N.m.s/rad"), "Derivative gain, the same for every joint (eq. 17)", Start::Real(DEFAULT_KD)),
+    var("velocity_cutoff", vr::VELOCITY_CUTOFF, Real, Parameter, Some("Hz"), "Cutoff of the low-pass filter that estimates velocities from the measured angles", Start::Real(400.0)),
+    var("timing", vr::TIMING, VarType::Enumeration("Timing"), Parameter, None, "Time law of the closed shapes", Start::Integer(timing::TRAPEZOID)),
+    var("blend_time", vr::BLEND_TIME, Real, Parameter, Some("s"), "Acceleration and deceleration time tau of the trapezoid laws (eq. 16)", Start::Real(0.1)),
+    var("feedforward", vr::FEEDFORWARD, VarType::Enumeration("Feedforward"), Parameter, None, "Model of the feedforward torque (eq. 18)", Start::Integer(feedforward::PAPER)),
+    var("projection", vr::PROJECTION, VarType::Boolean, Parameter, None, "Project the torque onto the range of Jm^T to remove internal forces (eq. 19-20)", Start::Boolean(true)),
+    var("torque_limit", vr::TORQUE_LIMIT, Real, Parameter, Some("N.m"), "Peak torque per motor; a larger command is scaled down uniformly", Start::Real(127.0)),
+    var("program", vr::PROGRAM, VarType::String, Parameter, None, "Trajectory program: empty for the reference experiment (resources/reference.toml); else a path to a TOML or JSON program (relative paths from the resources folder) or the program text itself", Start::String("")),
+    var("period", vr::PERIOD, Real, Parameter, Some("s"), "Control period: one tick at every multiple of it; doStep runs the ticks that fall in its interval", Start::Real(1e-4)),
+    var("max_joint_error", vr::MAX_JOINT_ERROR, Real, Parameter, Some("rad"), "Joint tracking error that faults the controller", Start::Real(0.1)),
+];
+
+const UNITS: &[Unit] = &[
+    Unit {
+        name: "N.m",
+        base: BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -2,
+            rad: 0,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "rad",
+        base: BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 0,
+            rad: 1,
+        },
+        display: &[("deg", 57.29577951308232)],
+    },
+    Unit {
+        name: "rad/s",
+        base: BaseUnit {
+            kg: 0,
+            m: 0,
+            s: -1,
+            rad: 1,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "rad/s2",
+        base: BaseUnit {
+            kg: 0,
+            m: 0,
+            s: -2,
+            rad: 1,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "m",
+        base: BaseUnit {
+            kg: 0,
+            m: 1,
+            s: 0,
+            rad: 0,
+        },
+        display: &[("mm", 1000.0)],
+    },
+    Unit {
+        name: "m/s",
+        base: BaseUnit {
+            kg: 0,
+            m: 1,
+            s: -1,
+            rad: 0,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "m/s2",
+        base: BaseUnit {
+            kg: 0,
+            m: 1,
+            s: -2,
+            rad: 0,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "N.m/rad",
+        base: BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -2,
+            rad: -1,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "N.m.s/rad",
+        base: BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -1,
+            rad: -1,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "Hz",
+        base: BaseUnit {
+            kg: 0,
+            m: 0,
+            s: -1,
+            rad: 0,
+        },
+        display: &[],
+    },
+    Unit {
+        name: "s",
+        base: BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 1,
+            rad: 0,
+        },
+        display: &[],
+    },
+];
+
+const ENUMERATIONS: &[Enumeration] = &[
+    Enumeration {
+        name: "Timing",
+        description: "Time law lambda(t) of the closed shapes",
+        items: &[
+            ("classical", timing::CLASSICAL, "lambda affine in t (eq. 9-11): jumps in velocity and acceleration at the shape ends"),
+            ("trapezoid", timing::TRAPEZOID, "Trapezoidal velocity profile of lambda (eq. 16): C2"),
+            ("trapezoid_c3", timing::TRAPEZOID_C3, "Jerk-continuous trapezoid: C3"),
+        ],
+    },
+    Enumeration {
+        name: "Feedforward",
+        description: "Model of the feedforward torque",
+        items: &[
+            ("none", feedforward::NONE, "PD only"),
+            ("paper", feedforward::PAPER, "The paper's model tau_1 + tau_2 + tau_3 (eq. 3)"),
+            ("paper_no_tau3", feedforward::PAPER_NO_TAU3, "The paper's model without tau_3 (two-mass couplers)"),
+            ("exact", feedforward::EXACT, "The exact rigid-body model, minimum-norm distribution"),
+        ],
+    },
+];
+
+/// DualVController's description.
+pub static INFO: ModelInfo = ModelInfo {
+    model_name: "DualVController",
+    model_identifier: "DualVController",
+    description: "Dual-V trajectory generator and controller: closed-shape programs re-timed to C2, joint-space PD with computed feedforward and internal-force projection",
+    documentation: "DualVController runs the method of Bennehar et al. (SSD 2014) on the Dual-V, a planar 3-dof parallel manipulator with four actuated chains. Its trajectory generator plays a program of closed shapes (sums of weighted powers of cos and sin, eq. 4) re-timed through lambda(t) (classical affine law, the paper's trapezoid of eq. 16, or a C3 trapezoid), linked by rest-to-rest quintic moves. Its controller is a joint-space PD (eq. 17) with computed feedforward (eq. 18; the paper's model, the paper's model without tau_3, the exact rigid-body model, or none), whose torque is projected onto the range of Jm^T (eq. 19-20) to remove internal forces and scaled down uniformly at the torque limit. Velocities are estimated from the measured angles with a low-pass filter.
+
+The controller is sampled: it ticks at every multiple of period (default 100 us, 10 kHz) from the start time. The tick due at a communication point t uses the measured angles q set at t, so tau, X_est, tau_internal and fault depend directly on q (no computation delay, as the verification of the control crate assumes): a master sets q, reads tau, then steps. doStep(t, h) commits that tick and runs the ticks inside (t, t + h) with q held.
+
+At fmi2ExitInitializationMode the program is loaded (program empty: the reference experiment in resources/reference.toml), checked for feasibility against the model (reach, singularity margins, joint speeds, torques) and the controller is started from the measured angles, which must be within 0.01 rad of the program's first pose. A program that cannot be loaded, is infeasible or does not start at the measured pose makes fmi2ExitInitializationMode return fmi2Error with the reason in the log. A fault during the run (tracking error above max_joint_error, non-finite measured angle, failed forward kinematics) latches: fault becomes true, the torque is zero, doStep returns fmi2Warning once and the reason is logged; fmi2Reset clears it.
+
+FMU states can be saved, restored, serialized and deserialized. The serialized form holds the parameters and the measured angles of every tick since the start, and deserialization replays them: exact to the bit, but its size grows by 32 bytes per tick (about 4.6 MB for the 14.5 s reference experiment).",
+    units: UNITS,
+    enumerations: ENUMERATIONS,
+    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 14.5, step_size: 1e-4 },
+    variables: VARIABLES,
+};

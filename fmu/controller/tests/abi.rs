@@ -1,0 +1,202 @@
+//! DualVController through its built binary, alone and in closed loop with DualVPlant's
+//! binary through the reference experiment at h = 100 us.
+
+use std::path::Path;
+use std::ptr::null_mut;
+
+use dualv_fmi2::conformance::parse;
+use dualv_fmi2::ffi::fmi2FMUstate;
+use dualv_fmi2::importer::{cdylib_path, Binary, Slave};
+
+const OK: i32 = 0;
+const WARNING: i32 = 1;
+const ERROR: i32 = 3;
+
+const Q: [u32; 4] = [1, 2, 3, 4];
+const TAU: [u32; 4] = [11, 12, 13, 14];
+const X_D: [u32; 3] = [31, 32, 33];
+const FAULT: u32 = 73;
+const PROGRAM: u32 = 109;
+const SEGMENT: u32 = 72;
+const PLANT_TAU: [u32; 4] = [1, 2, 3, 4];
+const PLANT_Q: [u32; 4] = [11, 12, 13, 14];
+const PLANT_X: [u32; 3] = [31, 32, 33];
+
+fn guid(dir: &str) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(dir)
+        .join("modelDescription.xml");
+    parse(&std::fs::read_to_string(path).unwrap()).unwrap().guid
+}
+
+fn resources() -> String {
+    format!("file://{}/resources", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn controller(bin: &Binary) -> Slave<'_> {
+    bin.instantiate("controller", &guid("."), Some(&resources()), false)
+}
+
+fn init(s: &Slave<'_>) -> i32 {
+    assert_eq!(s.setup(0.0, Some(14.5)), OK);
+    assert_eq!(s.enter(), OK);
+    s.exit()
+}
+
+#[test]
+fn closed_loop_reference_experiment_tracks_within_the_control_bound() {
+    let cbin = Binary::load(&cdylib_path("dualv_controller_fmu")).unwrap();
+    let pbin = Binary::load(&cdylib_path("dualv_plant_fmu")).unwrap();
+    let c = controller(&cbin);
+    let p = pbin.instantiate("plant", &guid("../plant"), None, false);
+    assert_eq!(init(&p), OK);
+    let (_, q0) = p.get_real(&PLANT_Q);
+    assert_eq!(c.set_real(&Q, &q0), OK);
+    assert_eq!(init(&c), OK, "{}", c.last_message());
+    let h = 1e-4;
+    let steps = 145_000;
+    let (mut sum_sq, mut peak, mut peak_tau) = (0.0f64, 0.0f64, 0.0f64);
+    let mut segments = std::collections::BTreeSet::new();
+    for n in 0..=steps {
+        let t = n as f64 * h;
+        let (_, q) = p.get_real(&PLANT_Q);
+        assert_eq!(c.set_real(&Q, &q), OK);
+        let (st, tau) = c.get_real(&TAU);
+        assert_eq!(st, OK);
+        let (_, xd) = c.get_real(&X_D);
+        let (_, x) = p.get_real(&PLANT_X);
+        let e = ((xd[0] - x[0]).powi(2) + (xd[1] - x[1]).powi(2)).sqrt();
+        sum_sq += e * e;
+        peak = peak.max(e);
+        peak_tau = tau.iter().fold(peak_tau, |m, v| m.max(v.abs()));
+        segments.insert(c.get_integer(&[SEGMENT]).1[0]);
+        if n == steps {
+            break;
+        }
+        assert_eq!(p.set_real(&PLANT_TAU, &tau), OK);
+        assert_eq!(p.step(t, h), OK, "{}", p.last_message());
+        assert_eq!(c.step(t, h), OK, "{}", c.last_message());
+    }
+    let rms = (sum_sq / (steps + 1) as f64).sqrt();
+    assert_eq!(c.get_boolean(&[FAULT]).1, vec![false]);
+    println!("closed loop through the FMUs: RMS {rms:.3e} m, peak {peak:.3e} m, peak torque {peak_tau:.2} N m");
+    // The control crate's bounds for the proposed timing with the paper's feedforward
+    // (verification/tests/closed_loop.rs): 3 um RMS, 15 um peak.
+    assert!(rms < 3e-6, "RMS tracking error {rms:.3e} m");
+    assert!(peak < 15e-6, "peak tracking error {peak:.3e} m");
+    assert!(peak_tau < 127.0);
+    // Rest, 4 x (move, shape, rest), move home, rest: 15 segments, all visited.
+    assert_eq!(segments.len(), 15, "{segments:?}");
+}
+
+#[test]
+fn bad_programs_and_bad_starts_fail_initialization_with_the_reason() {
+    let bin = Binary::load(&cdylib_path("dualv_controller_fmu")).unwrap();
+    let c = controller(&bin);
+    assert_eq!(
+        c.set_string(
+            &[PROGRAM],
+            &["name = \"x\"\nstart = [0.0, 0.0, 0.0]\n[[segment]]\nkind = \"warp\"\n"]
+        ),
+        OK
+    );
+    assert_eq!(init(&c), ERROR);
+    assert!(
+        c.last_message().contains("program (text)"),
+        "{}",
+        c.last_message()
+    );
+    assert_eq!(c.reset(), OK);
+    assert_eq!(c.set_string(&[PROGRAM], &["/nonexistent/program.toml"]), OK);
+    assert_eq!(init(&c), ERROR);
+    assert!(c.last_message().contains("/nonexistent/program.toml"));
+    assert_eq!(c.reset(), OK);
+    // A circle that leaves the workspace.
+    let far = "name = \"far\"\nstart = [0.0, 0.0, 0.0]\n[[segment]]\nkind = \"move\"\nduration = 1.0\n[[segment]]\nkind = \"shape\"\nduration = 0.5\nshape = { type = \"circle\", centre = [0.0, 0.0], radius = 0.4 }\n";
+    assert_eq!(c.set_string(&[PROGRAM], &[far]), OK);
+    assert_eq!(init(&c), ERROR);
+    assert!(
+        c.last_message().contains("infeasible") || c.last_message().contains("program"),
+        "{}",
+        c.last_message()
+    );
+    assert_eq!(c.reset(), OK);
+    // The robot is not at the program's first pose.
+    assert_eq!(c.set_real(&Q, &[0.0, 0.0, 0.0, 0.0]), OK);
+    assert_eq!(init(&c), ERROR);
+    assert!(
+        c.last_message().contains("cannot start"),
+        "{}",
+        c.last_message()
+    );
+    // Enumeration values out of range are refused at once.
+    assert_eq!(c.reset(), OK);
+    assert_eq!(c.set_integer(&[104], &[7]), ERROR);
+    assert!(c.last_message().contains("timing: expected 1 (classical)"));
+}
+
+#[test]
+fn nan_measurement_faults_the_controller_and_zeroes_the_torque() {
+    let bin = Binary::load(&cdylib_path("dualv_controller_fmu")).unwrap();
+    let c = controller(&bin);
+    assert_eq!(init(&c), OK);
+    for n in 0..10 {
+        assert_eq!(c.step(n as f64 * 1e-4, 1e-4), OK);
+    }
+    assert_eq!(c.set_real(&Q[..1], &[f64::NAN]), OK);
+    assert_eq!(c.get_boolean(&[FAULT]).1, vec![true]);
+    assert_eq!(c.get_real(&TAU).1, vec![0.0; 4]);
+    assert_eq!(c.step(10e-4, 1e-4), WARNING);
+    assert!(
+        c.last_message().contains("not finite"),
+        "{}",
+        c.last_message()
+    );
+    assert_eq!(c.step(11e-4, 1e-4), OK);
+    assert_eq!(c.reset(), OK);
+    assert_eq!(init(&c), OK);
+    assert_eq!(c.get_boolean(&[FAULT]).1, vec![false]);
+}
+
+#[test]
+fn state_round_trip_and_serialization_reproduce_the_outputs_bit_for_bit() {
+    let bin = Binary::load(&cdylib_path("dualv_controller_fmu")).unwrap();
+    let c = controller(&bin);
+    assert_eq!(init(&c), OK);
+    let drive = |s: &Slave<'_>, from: usize, to: usize| -> Vec<u64> {
+        let mut bits = Vec::new();
+        for n in from..to {
+            let wobble = 1e-4 * (n as f64 * 0.01).sin();
+            let q = [
+                0.6485331266956497 + wobble,
+                2.493059526894143,
+                -2.493059526894143 - wobble,
+                -0.6485331266956497,
+            ];
+            assert_eq!(s.set_real(&Q, &q), OK);
+            let (_, tau) = s.get_real(&TAU);
+            bits.extend(tau.iter().map(|v| v.to_bits()));
+            assert_eq!(s.step(n as f64 * 1e-4, 1e-4), OK);
+        }
+        bits
+    };
+    drive(&c, 0, 12_000);
+    let mut state: fmi2FMUstate = null_mut();
+    assert_eq!(c.get_state(&mut state), OK);
+    let first = drive(&c, 12_000, 13_000);
+    assert_eq!(c.set_state(state), OK);
+    assert_eq!(drive(&c, 12_000, 13_000), first);
+    let (st, bytes) = c.serialize(state);
+    assert_eq!(st, OK);
+    let other = controller(&bin);
+    let mut restored: fmi2FMUstate = null_mut();
+    assert_eq!(
+        other.deserialize(&bytes, &mut restored),
+        OK,
+        "{}",
+        other.last_message()
+    );
+    assert_eq!(other.set_state(restored), OK);
+    assert_eq!(drive(&other, 12_000, 13_000), first);
+    assert_eq!(c.free_state(&mut state), OK);
+}
