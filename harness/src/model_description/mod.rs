@@ -246,7 +246,11 @@ impl Value {
 impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Value::Real(v) => write!(f, "{v}"),
+            Value::Real(v) => {
+                let mut text = String::new();
+                crate::result::format_real(&mut text, *v);
+                f.write_str(&text)
+            }
             Value::Integer(v) | Value::Enumeration(v) => write!(f, "{v}"),
             Value::Boolean(v) => write!(f, "{v}"),
             Value::String(v) => write!(f, "{v}"),

@@ -1,0 +1,63 @@
+//! The shipped Dual-V closed-loop system against the project's model descriptions (the
+//! controller's at the repository root, the plant's in fmu/plant): every connector,
+//! connection, unit and parameter must resolve. Runs without binaries: it checks the
+//! description, not the dynamics (tests/dualv_closed_loop.rs runs the built FMUs).
+use std::path::{Path, PathBuf};
+
+use dualv_harness::order::gauss_seidel_order;
+use dualv_harness::System;
+
+fn repository() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A folder `<dir>/<name>.fmu/` holding just a modelDescription.xml: enough for the
+/// harness to open the FMU and check a system against it.
+fn description_only(dir: &Path, name: &str, xml: &Path) {
+    let root = dir.join(format!("{name}.fmu"));
+    std::fs::create_dir_all(&root).unwrap();
+    std::fs::copy(xml, root.join("modelDescription.xml")).unwrap();
+}
+
+#[test]
+fn shipped_closed_loop_resolves_against_the_project_fmus() {
+    let dir = tempfile::tempdir().unwrap();
+    description_only(
+        dir.path(),
+        "DualVController",
+        &repository().join("modelDescription.xml"),
+    );
+    description_only(
+        dir.path(),
+        "DualVPlant",
+        &repository().join("fmu/plant/modelDescription.xml"),
+    );
+    let ssd = Path::new(env!("CARGO_MANIFEST_DIR")).join("systems/dualv_closed_loop.ssd");
+    let system = System::open(&ssd, Some(dir.path())).unwrap();
+    assert_eq!(system.components.len(), 2);
+    assert_eq!(system.connections.len(), 8);
+    assert!(system
+        .connections
+        .iter()
+        .all(|c| c.factor == 1.0 && c.offset == 0.0));
+    assert_eq!(system.default_step_size, Some(1e-4));
+    assert_eq!(system.default_stop_time, Some(14.5));
+    // No direct feedthrough: declaration order, controller first.
+    assert_eq!(gauss_seidel_order(&system).unwrap(), vec![0, 1]);
+    // The timing binding resolved to the enumeration's value.
+    let controller = &system.components[0];
+    let timing = controller
+        .fmu
+        .model_description
+        .variable_position("timing")
+        .unwrap();
+    let sv = controller
+        .start_values
+        .iter()
+        .find(|s| s.variable == timing)
+        .unwrap();
+    assert_eq!(
+        sv.value,
+        dualv_harness::model_description::Value::Enumeration(2)
+    );
+}
