@@ -129,6 +129,8 @@ pub struct Controller {
     position_rate: FilteredDifferentiator,
     error_rate: FilteredDifferentiator,
     last_pose: Pose,
+    /// Pose change over the last tick, to extrapolate the warm start of forward kinematics.
+    last_pose_step: Pose,
     status: Status,
     output: TickOutput,
 }
@@ -141,6 +143,7 @@ impl Controller {
         let filter = FilteredDifferentiator::new(config.velocity_cutoff, config.period);
         Ok(Controller {
             last_pose: model.home_pose(),
+            last_pose_step: Pose::zeros(),
             model,
             config,
             desired: Data::new(),
@@ -214,6 +217,7 @@ impl Controller {
         let fk = forward_kinematics(&self.model, q, &first.pose, &self.config.fk)
             .map_err(Fault::ForwardKinematics)?;
         self.last_pose = fk.pose;
+        self.last_pose_step = Pose::zeros();
         // The robot is assumed at rest: start the filters in steady state on the
         // current angles and error.
         let error = joint_error(&self.desired.q, q);
@@ -285,8 +289,12 @@ impl Controller {
         };
 
         // The measured configuration: pose for the Cartesian error, Jm for the projection.
-        let fk = forward_kinematics(model, q, &self.last_pose, &config.fk)
-            .map_err(Fault::ForwardKinematics)?;
+        // Warm start extrapolated from the last two ticks: off by ~Xddot h^2 (0.1 um)
+        // instead of ~Xdot h (50 um), which saves a Gauss-Newton iteration.
+        let guess = self.last_pose + self.last_pose_step;
+        let fk =
+            forward_kinematics(model, q, &guess, &config.fk).map_err(Fault::ForwardKinematics)?;
+        self.last_pose_step = fk.pose - self.last_pose;
         self.last_pose = fk.pose;
 
         let raw = feedback + feedforward;

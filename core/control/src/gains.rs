@@ -91,10 +91,11 @@ mod tests {
         a.fixed_view_mut::<3, 3>(3, 3)
             .copy_from(&(-m_inv * k * g.kd));
         let eig = a.complex_eigenvalues();
-        let slowest = eig.iter().map(|l| l.norm()).fold(f64::INFINITY, f64::min);
+        let modulus = |l: &nalgebra::Complex<f64>| libm::hypot(l.re, l.im);
+        let slowest = eig.iter().map(modulus).fold(f64::INFINITY, f64::min);
         assert!((slowest - 2.0 * core::f64::consts::PI * 20.0).abs() < 1e-6 * slowest);
         for l in eig.iter() {
-            let zeta = -l.re / l.norm();
+            let zeta = -l.re / modulus(l);
             assert!(zeta >= 0.7 - 1e-9, "mode {l} has damping {zeta}");
         }
     }

@@ -9,8 +9,10 @@
 //!
 //!   y_k = b0 (x_k - x_{k-2}) - a1 y_{k-1} - a2 y_{k-2},
 //!
-//! with b0 = wc^2 K / a0, a1 = 2 (wc^2 - K^2) / a0, a2 = (K^2 - 2 zeta wc K + wc^2) / a0 and
-//! a0 = K^2 + 2 zeta wc K + wc^2. The gain is zero at Nyquist (quantisation noise of the
+//! with b0 = 2 wc^2 / (h a0), a1 = 2 (wc^2 - K^2) / a0, a2 = (K^2 - 2 zeta wc K + wc^2) / a0 and
+//! a0 = K^2 + 2 zeta wc K + wc^2. (Tustin would give b0 = wc^2 K / a0; with prewarping that
+//! scales a ramp's slope by (wc h/2) / tan(wc h/2), 0.995 at 400 Hz, so b0 is rescaled to make
+//! the slope exact.) The gain is zero at Nyquist (quantisation noise of the
 //! encoders is not amplified there) and its group delay at low frequency is
 //! 2 zeta / wc (0.56 ms at 400 Hz). The input difference x_k - x_{k-2} is wrapped to
 //! (-pi, pi] so that an angle crossing +-pi does not kick the estimate.
@@ -40,7 +42,8 @@ impl FilteredDifferentiator {
         let zeta = FILTER_DAMPING;
         let a0 = k * k + 2.0 * zeta * wc * k + wc * wc;
         FilteredDifferentiator {
-            b0: wc * wc * k / a0,
+            // wc^2 K / a0 rescaled by 2 / (h K) so that a ramp's slope is exact.
+            b0: 2.0 * wc * wc / (period * a0),
             a1: 2.0 * (wc * wc - k * k) / a0,
             a2: (k * k - 2.0 * zeta * wc * k + wc * wc) / a0,
             inputs: [Joints::zeros(); 2],

@@ -93,3 +93,23 @@ fn iteration_cap_is_reported() {
         Err(Error::ForwardKinematicsDiverged { iterations: 1, .. })
     ));
 }
+
+/// Angles that describe a real assembly, but with chain 1 through its other elbow: FK finds
+/// the pose (zero residual) and must refuse it as out of the working mode.
+#[test]
+fn assembly_in_the_other_working_mode_is_refused() {
+    let model = Model::dual_v();
+    let x = Pose::new(0.02, 0.01, 0.0);
+    let mut flipped = model.clone();
+    flipped.chains[0].elbow = match model.chains[0].elbow {
+        dualv_model::Elbow::Positive => dualv_model::Elbow::Negative,
+        dualv_model::Elbow::Negative => dualv_model::Elbow::Positive,
+    };
+    let q = inverse_kinematics(&flipped, &x).unwrap();
+    // The flipped robot's FK accepts it, the real one's refuses it, naming chain 1.
+    let ok = forward_kinematics(&flipped, &q, &x, &FkOptions::default()).unwrap();
+    assert!((ok.pose - x).amax() < 1e-12);
+    let err = forward_kinematics(&model, &q, &x, &FkOptions::default()).unwrap_err();
+    assert_eq!(err, Error::WrongWorkingMode { chain: 0 });
+    assert!(err.to_string().contains("chain 1"));
+}

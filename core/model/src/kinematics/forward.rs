@@ -10,11 +10,12 @@
 
 use nalgebra::{Matrix4x3, Vector4};
 
-use super::inverse::chain_position;
 use super::{perp, unit, wrap_angle};
 use crate::error::Error;
 use crate::params::Model;
-use crate::tolerances::{FK_MAX_ITERATIONS, FK_RESIDUAL_LIMIT, FK_STEP_TOLERANCE};
+use crate::tolerances::{
+    FK_MAX_ITERATIONS, FK_RESIDUAL_LIMIT, FK_STEP_TOLERANCE, SERIAL_SINGULARITY,
+};
 use crate::types::{InverseJacobian, Joints, Planar, Pose, NUM_CHAINS};
 
 /// Options of [`forward_kinematics`].
@@ -85,7 +86,8 @@ pub fn forward_kinematics(
     let mut x = *guess;
     let mut last_step = f64::INFINITY;
     let mut iterations = 0;
-    let mut converged = false;
+    // The residual and constraint Jacobian at the returned pose, once converged.
+    let mut converged = None;
     while iterations < options.max_iterations {
         iterations += 1;
         let (g, jac) = residual_and_jacobian(model, &elbows, &x);
@@ -102,17 +104,19 @@ pub fn forward_kinematics(
             break;
         }
         if last_step <= options.step_tolerance {
-            converged = true;
+            // The step is below 1e-12 m: the linearised residual g - J step is exact to
+            // O(step^2) and the Jacobian to O(step), so this evaluation serves for both
+            // without another one at the new pose.
+            converged = Some((g - jac * step, jac));
             break;
         }
     }
-    if !converged {
+    let Some((g, constraint_jacobian)) = converged else {
         return Err(Error::ForwardKinematicsDiverged {
             iterations,
             last_step,
         });
-    }
-    let (g, constraint_jacobian) = residual_and_jacobian(model, &elbows, &x);
+    };
     let residual = libm::sqrt(g.norm_squared() / NUM_CHAINS as f64);
     if residual > options.residual_limit {
         return Err(Error::InconsistentMeasurement {
@@ -120,24 +124,33 @@ pub fn forward_kinematics(
             limit: options.residual_limit,
         });
     }
-    // Same elbows, but reached through the chain's own working mode? IK must give q back.
+    // The elbows fix the cranks; the working mode is the side of the coupler: in mode s_i the
+    // turn from crank to coupler has the sign of -s_i (sin(phi_i - q_i) < 0 for s_i = +1).
+    // Row i of the constraint Jacobian starts with the unit coupler direction u(phi_i).
+    let mut transmissions = [0.0; NUM_CHAINS];
     for i in 0..NUM_CHAINS {
-        let back =
-            chain_position(model, i, &x).map_err(|_| Error::WrongWorkingMode { chain: i })?;
-        // The angle tolerance follows from the residual: a length error e moves the crank
-        // by about e / L1; 1e3 covers the conditioning of the chain.
-        let tol = 1e-6 + 1e3 * residual / model.chains[i].crank.length;
-        if wrap_angle(back.q - q[i]).abs() > tol {
+        let row = constraint_jacobian.row(i);
+        let transmission = cranks[i].perp(&Planar::new(row[0], row[1]));
+        if transmission.abs() < SERIAL_SINGULARITY {
+            return Err(Error::SerialSingularity {
+                chain: i,
+                transmission: transmission.abs(),
+            });
+        }
+        if transmission * model.chains[i].elbow.sign() > 0.0 {
             return Err(Error::WrongWorkingMode { chain: i });
         }
+        transmissions[i] = transmission;
     }
     // Row i of the constraint Jacobian is u(phi_i)^T [I2 | E r_i]; Jm divides it by
     // L1 sin(phi_i - q_i) = L1 u(q_i) x u(phi_i).
     let mut jm = InverseJacobian::zeros();
     for i in 0..NUM_CHAINS {
         let row = constraint_jacobian.row(i);
-        let transmission = cranks[i].perp(&Planar::new(row[0], row[1]));
-        jm.set_row(i, &(row / (model.chains[i].crank.length * transmission)));
+        jm.set_row(
+            i,
+            &(row / (model.chains[i].crank.length * transmissions[i])),
+        );
     }
     x.z = wrap_angle(x.z);
     Ok(FkSolution {

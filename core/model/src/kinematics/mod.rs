@@ -25,6 +25,10 @@ pub(crate) fn perp(v: &Planar) -> Planar {
 /// Wraps an angle to (-pi, pi].
 pub fn wrap_angle(angle: f64) -> f64 {
     use core::f64::consts::PI;
+    // Most angles (joint angles, small differences) are already in range: skip the division.
+    if angle > -PI && angle <= PI {
+        return angle;
+    }
     let mut a = libm::remainder(angle, 2.0 * PI);
     if a <= -PI {
         a += 2.0 * PI;

@@ -1,0 +1,112 @@
+"""The FMUs in a real FMI 2.0 tool (fmpy): validation, standalone simulation, and the
+closed loop of both through the reference experiment at h = 100 us."""
+
+import math
+import shutil
+
+import numpy as np
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+H = 1e-4
+
+
+def test_fmpy_validate_reports_no_problem(controller_fmu, plant_fmu):
+    for fmu in (controller_fmu, plant_fmu):
+        assert validate_fmu(fmu) == [], fmu
+
+
+def test_root_model_description_is_the_controllers(controller_fmu):
+    import pathlib
+    import zipfile
+
+    root = pathlib.Path(__file__).resolve().parents[2] / "modelDescription.xml"
+    with zipfile.ZipFile(controller_fmu) as z:
+        assert z.read("modelDescription.xml") == root.read_bytes()
+
+
+def test_plant_alone_starts_at_home_and_stays_at_rest(plant_fmu):
+    result = simulate_fmu(plant_fmu, stop_time=0.1, step_size=H, output_interval=H,
+                          output=["q[1]", "q[2]", "X[1]", "X[2]", "X[3]"])
+    assert len(result) == 1001
+    # GEOMETRY.md: q at home = (37.1582, 142.8418, ...) deg; no torque, no motion.
+    assert abs(math.degrees(result["q[1]"][0]) - 37.1582) < 1e-4
+    assert abs(math.degrees(result["q[2]"][0]) - 142.8418) < 1e-4
+    for name in ("X[1]", "X[2]", "X[3]"):
+        assert np.all(result[name] == 0.0)
+
+
+def test_plant_alone_moves_under_a_constant_torque(plant_fmu):
+    result = simulate_fmu(plant_fmu, stop_time=0.05, step_size=H, output_interval=H,
+                          start_values={"X0[2]": 0.01},
+                          input=np.array([(0.0, 1.0, 1.0, -1.0, -1.0)],
+                                         dtype=[("time", float), ("tau[1]", float), ("tau[2]", float),
+                                                ("tau[3]", float), ("tau[4]", float)]),
+                          output=["X[1]", "X[2]", "Xdot[2]"])
+    assert result["X[2]"][0] == 0.01
+    # Jm^T tau at home points along -x (GEOMETRY.md's Jm rows): the plate moves left.
+    assert result["X[1]"][-1] < -1e-4, "the plate must move along -x"
+
+
+def test_controller_alone_runs_the_reference_program(controller_fmu):
+    # The robot does not move (q stays at its start value, home): the reference leaves home
+    # at t = 1 s, the tracking error grows and the controller faults, sends zero torque and
+    # says so; the simulation itself goes on.
+    messages = []
+    result = simulate_fmu(controller_fmu, stop_time=3.0, step_size=H, output_interval=1e-3,
+                          output=["X_d[1]", "X_d[2]", "tau[1]", "segment", "fault"],
+                          logger=lambda *args: messages.append(args))
+    assert result["segment"][0] == 1 and result["fault"][0] == 0
+    assert result["X_d[2]"][-1] != 0.0  # the reference moved towards the circle
+    assert result["fault"][-1] == 1
+    assert result["tau[1]"][-1] == 0.0
+
+
+def test_closed_loop_reference_experiment(controller_fmu, plant_fmu, tmp_path):
+    slaves = []
+    for path in (controller_fmu, plant_fmu):
+        md = read_model_description(path)
+        unzipped = extract(path, unzipdir=str(tmp_path / md.coSimulation.modelIdentifier))
+        vrs = {v.name: v.valueReference for v in md.modelVariables}
+        s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=md.modelName)
+        s.instantiate()
+        s.setupExperiment(startTime=0.0, stopTime=14.5)
+        slaves.append((s, vrs, unzipped))
+    (c, cv, _), (p, pv, _) = slaves
+    q_p = [pv[f"q[{i}]"] for i in range(1, 5)]
+    tau_p = [pv[f"tau[{i}]"] for i in range(1, 5)]
+    q_c = [cv[f"q[{i}]"] for i in range(1, 5)]
+    tau_c = [cv[f"tau[{i}]"] for i in range(1, 5)]
+    xd_c = [cv["X_d[1]"], cv["X_d[2]"]]
+    x_p = [pv["X[1]"], pv["X[2]"]]
+    p.enterInitializationMode()
+    p.exitInitializationMode()
+    c.setReal(q_c, p.getReal(q_p))
+    c.enterInitializationMode()
+    c.exitInitializationMode()
+    steps = 145000
+    errors = np.empty(steps + 1)
+    for n in range(steps + 1):
+        t = n * H
+        c.setReal(q_c, p.getReal(q_p))
+        tau = c.getReal(tau_c)
+        xd = c.getReal(xd_c)
+        x = p.getReal(x_p)
+        errors[n] = math.hypot(xd[0] - x[0], xd[1] - x[1])
+        if n == steps:
+            break
+        p.setReal(tau_p, tau)
+        p.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+        c.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+    assert c.getBoolean([cv["fault"]]) == [False]
+    for s, _, unzipped in slaves:
+        s.terminate()
+        s.freeInstance()
+        shutil.rmtree(unzipped, ignore_errors=True)
+    rms = float(np.sqrt(np.mean(errors**2)))
+    peak = float(errors.max())
+    print(f"fmpy closed loop: RMS {rms:.3e} m, peak {peak:.3e} m")
+    # The controller issue's bounds (verification/tests/closed_loop.rs).
+    assert rms < 3e-6 and peak < 15e-6, (rms, peak)
