@@ -1,2 +1,0 @@
-//! Builds the .fmu archives of the project's FMUs.
-#![deny(missing_docs)]
