@@ -1,5 +1,6 @@
 //! `dualv-harness`: run an FMI 2.0 CS FMU or an SSP system of them on a fixed grid, write
 //! the results as CSV (fmpy's layout) and print a summary.
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -84,6 +85,13 @@ enum Command {
     },
 }
 
+/// Prints a line to standard output, ignoring a closed pipe (`| head`).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 fn split_setting(s: &str) -> Result<(String, String), Error> {
     match s.split_once('=') {
         Some((n, v)) if !n.trim().is_empty() => Ok((n.trim().to_string(), v.to_string())),
@@ -131,7 +139,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
             let csv = csv.unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", system.name)));
             result.write_csv(&csv)?;
             let simulated = result.steps as f64 * result.grid.step_size;
-            println!(
+            say!(
                 "{}: {} steps of {} s ({} s simulated) in {:.3} s wall time: real-time factor {:.1}",
                 system.name,
                 result.steps,
@@ -140,7 +148,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
                 result.wall_time.as_secs_f64(),
                 result.real_time_factor()
             );
-            println!(
+            say!(
                 "wrote {} ({} rows, {} variables){}",
                 csv.display(),
                 result.rows(),
@@ -154,30 +162,30 @@ fn run(cli: Cli) -> Result<bool, Error> {
             match &result.stop {
                 StopReason::StopTime => Ok(true),
                 StopReason::Terminated { component, time } => {
-                    println!("stopped at t = {time} s: {component} terminated the simulation");
+                    say!("stopped at t = {time} s: {component} terminated the simulation");
                     Ok(true)
                 }
                 StopReason::Discarded {
                     component, time, ..
                 } => {
-                    eprintln!(
+                    esay!(
                         "error: {component} discarded the step from t = {time} s; results up to \
                          there are in the CSV"
                     );
                     Ok(false)
                 }
                 StopReason::Error(e) => {
-                    eprintln!("error: {e}\nresults up to the failing step are in the CSV");
+                    esay!("error: {e}\nresults up to the failing step are in the CSV");
                     Ok(false)
                 }
             }
         }
         Command::Info { path, fmu_dir } => {
             let system = System::open(&path, fmu_dir.as_deref())?;
-            println!("system {}", system.name);
+            say!("system {}", system.name);
             for c in &system.components {
                 let md = &c.fmu.model_description;
-                println!(
+                say!(
                     "component {} = {} ({}), guid {}",
                     c.name,
                     md.model_name,
@@ -193,7 +201,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
                         .iter()
                         .map(|&d| md.model_variables[d].name.clone())
                         .collect();
-                    println!(
+                    say!(
                         "  {:<20} {:<11} {:?}/{:?}{}{}{}",
                         v.name,
                         v.base_type().to_string(),
@@ -213,7 +221,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
                 }
             }
             for c in &system.connections {
-                println!(
+                say!(
                     "connection {} -> {}",
                     system.qualified_name(c.from),
                     system.qualified_name(c.to)
@@ -221,7 +229,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
             }
             if !system.connections.is_empty() {
                 match dualv_harness::order::gauss_seidel_order(&system) {
-                    Ok(order) => println!(
+                    Ok(order) => say!(
                         "Gauss-Seidel order: {}",
                         order
                             .iter()
@@ -229,7 +237,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
                             .collect::<Vec<_>>()
                             .join(", ")
                     ),
-                    Err(e) => println!("{e}"),
+                    Err(e) => say!("{e}"),
                 }
             }
             Ok(true)
@@ -240,7 +248,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
             out,
         } => {
             dualv_harness::ssp::write_archive(&ssd, &resources, &out)?;
-            println!("wrote {}", out.display());
+            say!("wrote {}", out.display());
             Ok(true)
         }
     }
@@ -251,7 +259,7 @@ fn main() -> ExitCode {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,
         Err(e) => {
-            eprintln!("error: {e}");
+            esay!("error: {e}");
             ExitCode::FAILURE
         }
     }
