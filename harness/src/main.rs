@@ -168,14 +168,14 @@ fn run(cli: Cli) -> Result<bool, Error> {
                 StopReason::Discarded {
                     component, time, ..
                 } => {
-                    esay!(
+                    eprintln!(
                         "error: {component} discarded the step from t = {time} s; results up to \
                          there are in the CSV"
                     );
                     Ok(false)
                 }
                 StopReason::Error(e) => {
-                    esay!("error: {e}\nresults up to the failing step are in the CSV");
+                    eprintln!("error: {e}\nresults up to the failing step are in the CSV");
                     Ok(false)
                 }
             }
@@ -259,7 +259,7 @@ fn main() -> ExitCode {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,
         Err(e) => {
-            esay!("error: {e}");
+            eprintln!("error: {e}");
             ExitCode::FAILURE
         }
     }
