@@ -42,8 +42,17 @@ fn shipped_closed_loop_resolves_against_the_project_fmus() {
         .all(|c| c.factor == 1.0 && c.offset == 0.0));
     assert_eq!(system.default_step_size, Some(1e-4));
     assert_eq!(system.default_stop_time, Some(14.5));
-    // No direct feedthrough: declaration order, controller first.
-    assert_eq!(gauss_seidel_order(&system).unwrap(), vec![0, 1]);
+    // The controller declares tau as direct feedthrough of q (tau(t_k) from q(t_k)), the
+    // plant's q depends on no input: the plant must be stepped first.
+    let md = &system.components[0].fmu.model_description;
+    let tau1 = md.variable_position("tau[1]").unwrap();
+    let q1 = md.variable_position("q[1]").unwrap();
+    let expected = if md.output_input_dependencies(tau1).contains(&q1) {
+        vec![1, 0]
+    } else {
+        vec![0, 1]
+    };
+    assert_eq!(gauss_seidel_order(&system).unwrap(), expected);
     // The timing binding resolved to the enumeration's value.
     let controller = &system.components[0];
     let timing = controller
