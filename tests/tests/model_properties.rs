@@ -133,6 +133,25 @@ proptest! {
         prop_assert!((0.5 * (xdot.transpose() * m * xdot)[0] - t).abs() < 1e-12 * (1.0 + t));
     }
 
+    /// The fast double-pendulum form of M, h, g equals the body-by-body sum.
+    #[test]
+    fn fast_dynamics_equal_body_by_body_sum(
+        x in workspace_pose(), xdot in task_rate(), vertical in any::<bool>(), rotor in 0.0..0.01f64,
+    ) {
+        let mut model = Model::dual_v();
+        model.drive.rotor_inertia = rotor;
+        if vertical {
+            model.gravity = [3.0, -9.81];
+        }
+        let data = updated(&model, &x, &xdot);
+        let fast = TaskDynamics::compute(&model, &data);
+        let reference = TaskDynamics::compute_body_by_body(&model, &data);
+        prop_assert!((fast.mass - reference.mass).amax() < 1e-12 * reference.mass.amax());
+        let h_scale = 1.0 + reference.coriolis.amax();
+        prop_assert!((fast.coriolis - reference.coriolis).amax() < 1e-11 * h_scale);
+        prop_assert!((fast.gravity - reference.gravity).amax() < 1e-11 * (1.0 + reference.gravity.amax()));
+    }
+
     /// Along a smooth motion the actuator power equals d/dt (T + V), friction off:
     /// this checks h(X, Xdot) (and g) against the energy, which does not use them.
     #[test]

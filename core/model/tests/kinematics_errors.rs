@@ -113,3 +113,29 @@ fn assembly_in_the_other_working_mode_is_refused() {
     assert_eq!(err, Error::WrongWorkingMode { chain: 0 });
     assert!(err.to_string().contains("chain 1"));
 }
+
+/// update_motion is update without the angles: every other field agrees bit for bit.
+#[test]
+fn update_motion_matches_update_but_for_the_angles() {
+    let model = Model::dual_v();
+    let (x, xdot) = (Pose::new(0.03, -0.01, 0.1), Pose::new(0.2, 0.4, -1.0));
+    let mut full = Data::new();
+    full.update(&model, &x, &xdot).unwrap();
+    let mut motion = Data::new();
+    motion
+        .update(&model, &Pose::zeros(), &Pose::zeros())
+        .unwrap();
+    let stale_q = motion.q;
+    motion.update_motion(&model, &x, &xdot).unwrap();
+    assert_eq!(motion.q, stale_q);
+    assert_eq!(
+        (motion.jm, motion.qdot, motion.jmdot_xdot),
+        (full.jm, full.qdot, full.jmdot_xdot)
+    );
+    for (a, b) in motion.chains.iter().zip(full.chains.iter()) {
+        assert_eq!(
+            (a.coupler_dir, a.jphi, a.phiddot_bias),
+            (b.coupler_dir, b.jphi, b.phiddot_bias)
+        );
+    }
+}

@@ -34,7 +34,65 @@ pub struct TaskDynamics {
 
 impl TaskDynamics {
     /// Evaluates M, h and g; `data` must have been updated at the pose and rate.
+    ///
+    /// The fast form: crank and coupler of a chain form a double pendulum in the angles
+    /// (q_i, phi_i), whose 2 x 2 inertia is
+    /// [[I1 + I_rotor + m2 L1^2, m2 L1 c2 cos(phi - q)], [.., I2 + m2 c2^2]], so the chain adds
+    /// J^T A J with J = [jq_i; jphi_i], and its velocity products are the projections of the
+    /// coupler's centre-of-mass bias acceleration on the two pendulum directions. This is the
+    /// same model as [`TaskDynamics::compute_body_by_body`] (tests compare the two), in a
+    /// third of the arithmetic.
     pub fn compute(model: &Model, data: &Data) -> Self {
+        let gvec = Planar::new(model.gravity[0], model.gravity[1]);
+        let has_gravity = gvec.x != 0.0 || gvec.y != 0.0;
+        let mut mass = TaskMatrix::zeros();
+        let mut coriolis = Pose::zeros();
+        let mut gravity = Pose::zeros();
+        for i in 0..NUM_CHAINS {
+            let cs = &data.chains[i];
+            let chain = &model.chains[i];
+            let (l1, c2, m2) = (chain.crank.length, chain.coupler.com, chain.coupler.mass);
+            let s = cs.transmission; // sin(phi - q) = E u(q) . u(phi) = -E u(phi) . u(q)
+            let c = cs.crank_dir.dot(&cs.coupler_dir); // cos(phi - q) = E u(q) . E u(phi)
+            let a11 = chain.crank.inertia + model.drive.rotor_inertia + m2 * l1 * l1;
+            let a12 = m2 * l1 * c2 * c;
+            let a22 = chain.coupler.inertia + m2 * c2 * c2;
+            let (jq, jphi) = (cs.jq.transpose(), cs.jphi.transpose());
+            let cross = jq * cs.jphi;
+            mass += jq * cs.jq * a11 + (cross + cross.transpose()) * a12 + jphi * cs.jphi * a22;
+
+            // Coupler centre-of-mass acceleration with Xddot = 0, projected on E u(q) and
+            // E u(phi) (the directions along which qddot and phiddot move it).
+            let (wq, wphi) = (cs.qdot * cs.qdot, cs.phidot * cs.phidot);
+            let along_crank = l1 * cs.qddot_bias + c2 * (c * cs.phiddot_bias - s * wphi);
+            let along_coupler = l1 * (c * cs.qddot_bias + s * wq) + c2 * cs.phiddot_bias;
+            let crank_inertia = chain.crank.inertia + model.drive.rotor_inertia;
+            coriolis += jq * (crank_inertia * cs.qddot_bias + m2 * l1 * along_crank)
+                + jphi * (chain.coupler.inertia * cs.phiddot_bias + m2 * c2 * along_coupler);
+
+            if has_gravity {
+                let (e1, e2) = (perp(&cs.crank_dir), perp(&cs.coupler_dir));
+                let static_moment = chain.crank.mass * chain.crank.com + m2 * l1;
+                gravity -= jq * (static_moment * e1.dot(&gvec)) + jphi * (m2 * c2 * e2.dot(&gvec));
+            }
+        }
+        let mp = model.plate.mass;
+        mass[(0, 0)] += mp;
+        mass[(1, 1)] += mp;
+        mass[(2, 2)] += model.plate.inertia;
+        gravity.x -= mp * gvec.x;
+        gravity.y -= mp * gvec.y;
+        TaskDynamics {
+            mass,
+            coriolis,
+            gravity,
+        }
+    }
+
+    /// The reference form: every body's J_b^T M_b (J_b Xddot + Jdot_b Xdot) summed one by one
+    /// (crank, coupler translation, coupler rotation, plate). Slower than
+    /// [`TaskDynamics::compute`]; kept to check it.
+    pub fn compute_body_by_body(model: &Model, data: &Data) -> Self {
         let gvec = Planar::new(model.gravity[0], model.gravity[1]);
         let mut mass = TaskMatrix::zeros();
         let mut coriolis = Pose::zeros();
@@ -91,6 +149,10 @@ impl TaskDynamics {
 /// supply it on top of the rigid-body torque.
 pub fn friction_torque(model: &Model, qdot: &Joints) -> Joints {
     let d = &model.drive;
+    if d.viscous_friction == 0.0 && d.coulomb_friction == 0.0 {
+        // Frictionless (the default model): skip four tanh.
+        return Joints::zeros();
+    }
     qdot.map(|w| d.viscous_friction * w + d.coulomb_friction * libm::tanh(w / d.coulomb_smoothing))
 }
 

@@ -77,6 +77,23 @@ impl Data {
     /// (for q itself); the crank and coupler directions come from the triangle by square
     /// roots, and sin/cos(phi - q) from their cross and dot products.
     pub fn update(&mut self, model: &Model, x: &Pose, xdot: &Pose) -> Result<(), Error> {
+        self.update_impl::<true>(model, x, xdot)
+    }
+
+    /// As [`Data::update`], but without the joint angles: `q` and `chains[i].q` keep their
+    /// previous values, everything else (directions, Jm, rates, Jmdot Xdot) is at `x`,
+    /// `xdot`. For integrator stages, which need the dynamics but not the angles; it saves
+    /// the four atan2 of the update.
+    pub fn update_motion(&mut self, model: &Model, x: &Pose, xdot: &Pose) -> Result<(), Error> {
+        self.update_impl::<false>(model, x, xdot)
+    }
+
+    fn update_impl<const ANGLES: bool>(
+        &mut self,
+        model: &Model,
+        x: &Pose,
+        xdot: &Pose,
+    ) -> Result<(), Error> {
         if !x.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFinite { what: "pose X" });
         }
@@ -116,7 +133,11 @@ impl Data {
                 });
             }
             let cos_rel = uq.dot(&uphi);
-            let q = libm::atan2(uq.y, uq.x);
+            let q = if ANGLES {
+                libm::atan2(uq.y, uq.x)
+            } else {
+                self.chains[i].q
+            };
             let er = perp(&r);
             // d(Pdot_i)/d(Xdot) = [I2 | E r]; project it on u(phi) and u(q).
             let jq = RowVector3::new(uphi.x, uphi.y, uphi.dot(&er)) / (l1 * s);
