@@ -1,13 +1,158 @@
 //! One FMU instance behind a safe API that follows the FMI 2.0 CS state machine, turns
-//! statuses into errors with what the FMU logged, and enforces the harness rule "no Get
-//! after a Set on the same instance before its next step".
+//! statuses into errors with what the FMU logged, and enforces the harness rule on reads
+//! after writes:
+//!
+//! A Get after a Set on the same instance before its next step is allowed only for outputs
+//! whose declared dependencies (`<ModelStructure><Outputs>`) include an input set since the
+//! last step: exactly the outputs the standard requires the FMU to recompute from the new
+//! inputs. Every other Get after a Set is refused, so that no recorded value depends on
+//! when an FMU happens to evaluate its inputs. Without a model structure
+//! ([`Instance::use_model_structure`]) no output is known to depend on anything and every
+//! Get after a Set is refused.
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr::NonNull;
 use std::sync::{Arc, Mutex};
 
 use crate::binary::{self, Binary, CallbackFunctions, LogEnvironment, RawStatus, Status};
+use crate::model_description::{BaseType, Causality, ModelDescription};
 use crate::{Error, Result};
+
+/// The value-reference space of a base type (Enumerations share the Integers').
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Space {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl Space {
+    fn of(t: BaseType) -> Self {
+        match t {
+            BaseType::Real => Space::Real,
+            BaseType::Integer | BaseType::Enumeration => Space::Integer,
+            BaseType::Boolean => Space::Boolean,
+            BaseType::String => Space::String,
+        }
+    }
+}
+
+/// Which inputs were set since the last step, and which outputs may then be read: the
+/// declared direct feedthrough of the model structure, as bit sets over the inputs.
+#[derive(Debug, Default)]
+struct Feedthrough {
+    /// Inputs, sorted by (space, value reference): bit i of a mask is `inputs[i]`.
+    inputs: Vec<(Space, u32)>,
+    /// Outputs, sorted by (space, value reference), with their name and the inputs they
+    /// depend on directly.
+    outputs: Vec<(Space, u32, String, Vec<u64>)>,
+    /// Inputs set since the last step (bit set over `inputs`).
+    set_inputs: Vec<u64>,
+    /// Something other than a declared input was set since the last step (a tunable
+    /// parameter, or any variable when no model structure is known).
+    set_other: bool,
+    /// Anything was set since the last step.
+    any_set: bool,
+}
+
+impl Feedthrough {
+    fn from_model_description(md: &ModelDescription) -> Self {
+        let mut inputs: Vec<(Space, u32)> = md
+            .model_variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .map(|v| (Space::of(v.base_type()), v.value_reference))
+            .collect();
+        inputs.sort();
+        inputs.dedup();
+        let words = inputs.len().div_ceil(64);
+        let mut outputs: Vec<(Space, u32, String, Vec<u64>)> = Vec::new();
+        for (position, v) in md.model_variables.iter().enumerate() {
+            if v.causality != Causality::Output {
+                continue;
+            }
+            let mut mask = vec![0u64; words];
+            for d in md.output_input_dependencies(position) {
+                let dv = &md.model_variables[d];
+                if let Ok(i) =
+                    inputs.binary_search(&(Space::of(dv.base_type()), dv.value_reference))
+                {
+                    mask[i / 64] |= 1 << (i % 64);
+                }
+            }
+            outputs.push((
+                Space::of(v.base_type()),
+                v.value_reference,
+                v.name.clone(),
+                mask,
+            ));
+        }
+        outputs.sort_by_key(|a| (a.0, a.1));
+        Feedthrough {
+            inputs,
+            outputs,
+            set_inputs: vec![0; words],
+            set_other: false,
+            any_set: false,
+        }
+    }
+
+    fn clear(&mut self) {
+        if self.any_set {
+            self.set_inputs.iter_mut().for_each(|w| *w = 0);
+            self.set_other = false;
+            self.any_set = false;
+        }
+    }
+
+    fn note_set(&mut self, space: Space, refs: &[u32]) {
+        self.any_set = true;
+        for &r in refs {
+            match self.inputs.binary_search(&(space, r)) {
+                Ok(i) => self.set_inputs[i / 64] |= 1 << (i % 64),
+                Err(_) => self.set_other = true,
+            }
+        }
+    }
+
+    /// Why reading `r` now is refused, if it is.
+    fn refusal(&self, space: Space, r: u32) -> Option<String> {
+        if !self.any_set {
+            return None;
+        }
+        if self.set_other {
+            return Some(format!(
+                "value reference {r}: a variable that is not a declared input of the model \
+                 structure was set on this instance since its last step; nothing is read \
+                 before the next step"
+            ));
+        }
+        let found = self
+            .outputs
+            .binary_search_by(|o| (o.0, o.1).cmp(&(space, r)));
+        match found {
+            Ok(i) => {
+                let (_, _, name, mask) = &self.outputs[i];
+                if mask.iter().zip(&self.set_inputs).any(|(m, s)| m & s != 0) {
+                    None
+                } else {
+                    Some(format!(
+                        "{name} (value reference {r}) was asked after inputs were set since its \
+                         last step, but its declared dependencies include none of them; the \
+                         harness reads such outputs before setting inputs (their values must \
+                         not depend on when the FMU evaluates its inputs)"
+                    ))
+                }
+            }
+            Err(_) => Some(format!(
+                "value reference {r} is not an output, and a value was set on this instance \
+                 since its last step; only outputs that depend on the inputs set may be read \
+                 before the next step"
+            )),
+        }
+    }
+}
 
 /// How many of an instance's latest log messages are kept for error reports.
 const KEPT_MESSAGES: usize = 64;
@@ -119,7 +264,9 @@ pub struct Instance {
     component: NonNull<c_void>,
     name: String,
     state: InstanceState,
-    set_since_step: bool,
+    feedthrough: Feedthrough,
+    /// Scratch for fmi2Boolean (4-byte int) transfers, reused across calls.
+    booleans: Vec<c_int>,
     log: Box<Mutex<LogState>>,
     // The FMU may keep pointers to these until FreeInstance: boxed, never moved.
     _environment: Box<LogEnvironment>,
@@ -199,12 +346,20 @@ impl Instance {
             component,
             name: instance_name.to_string(),
             state: InstanceState::Instantiated,
-            set_since_step: false,
+            feedthrough: Feedthrough::default(),
+            booleans: Vec::new(),
             log,
             _environment: environment,
             _callbacks: callbacks,
             strings: Vec::new(),
         })
+    }
+
+    /// Declares the FMU's model structure: after a Set, outputs whose declared
+    /// dependencies include an input set since the last step may be read (see the module
+    /// documentation). Without it every Get after a Set is refused.
+    pub fn use_model_structure(&mut self, md: &ModelDescription) {
+        self.feedthrough = Feedthrough::from_model_description(md);
     }
 
     /// The instance name.
@@ -358,11 +513,11 @@ impl Instance {
         let s = unsafe { (self.binary.functions.exit_initialization_mode)(self.raw()) };
         self.check("fmi2ExitInitializationMode", s)?;
         self.state = InstanceState::StepComplete;
-        self.set_since_step = false;
+        self.feedthrough.clear();
         Ok(())
     }
 
-    fn before_get(&self, function: &'static str, count: usize) -> Result<()> {
+    fn before_get(&self, function: &'static str, space: Space, refs: &[u32]) -> Result<()> {
         self.require(
             function,
             &[
@@ -373,17 +528,17 @@ impl Instance {
                 InstanceState::Error,
             ],
         )?;
-        if self.set_since_step && count > 0 {
-            return Err(self.refuse(
-                function,
-                "a value was set on this instance since its last step; the harness never reads \
-                 before the next step (outputs would depend on when the FMU evaluates inputs)",
-            ));
+        if self.feedthrough.any_set {
+            for &r in refs {
+                if let Some(reason) = self.feedthrough.refusal(space, r) {
+                    return Err(self.refuse(function, reason));
+                }
+            }
         }
         Ok(())
     }
 
-    fn before_set(&mut self, function: &'static str, count: usize) -> Result<()> {
+    fn before_set(&mut self, function: &'static str, space: Space, refs: &[u32]) -> Result<()> {
         self.require(
             function,
             &[
@@ -392,8 +547,8 @@ impl Instance {
                 InstanceState::StepComplete,
             ],
         )?;
-        if count > 0 && self.state == InstanceState::StepComplete {
-            self.set_since_step = true;
+        if !refs.is_empty() && self.state == InstanceState::StepComplete {
+            self.feedthrough.note_set(space, refs);
         }
         Ok(())
     }
@@ -412,7 +567,7 @@ impl Instance {
     /// `fmi2GetReal` into `values` (one per reference).
     pub fn get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<()> {
         self.length_check("fmi2GetReal", refs.len(), values.len())?;
-        self.before_get("fmi2GetReal", refs.len())?;
+        self.before_get("fmi2GetReal", Space::Real, refs)?;
         if refs.is_empty() {
             return Ok(());
         }
@@ -431,7 +586,7 @@ impl Instance {
     /// `fmi2GetInteger` (also for Enumerations).
     pub fn get_integer(&mut self, refs: &[u32], values: &mut [i32]) -> Result<()> {
         self.length_check("fmi2GetInteger", refs.len(), values.len())?;
-        self.before_get("fmi2GetInteger", refs.len())?;
+        self.before_get("fmi2GetInteger", Space::Integer, refs)?;
         if refs.is_empty() {
             return Ok(());
         }
@@ -450,11 +605,13 @@ impl Instance {
     /// `fmi2GetBoolean`.
     pub fn get_boolean(&mut self, refs: &[u32], values: &mut [bool]) -> Result<()> {
         self.length_check("fmi2GetBoolean", refs.len(), values.len())?;
-        self.before_get("fmi2GetBoolean", refs.len())?;
+        self.before_get("fmi2GetBoolean", Space::Boolean, refs)?;
         if refs.is_empty() {
             return Ok(());
         }
-        let mut raw = vec![0 as c_int; refs.len()];
+        let mut raw = std::mem::take(&mut self.booleans);
+        raw.clear();
+        raw.resize(refs.len(), 0);
         // SAFETY: `raw` has `refs.len()` 4-byte ints (fmi2Boolean).
         let s = unsafe {
             (self.binary.functions.get_boolean)(
@@ -464,17 +621,18 @@ impl Instance {
                 raw.as_mut_ptr(),
             )
         };
-        self.check("fmi2GetBoolean", s)?;
-        for (v, r) in values.iter_mut().zip(raw) {
-            *v = r != 0;
+        for (v, r) in values.iter_mut().zip(&raw) {
+            *v = *r != 0;
         }
+        self.booleans = raw;
+        self.check("fmi2GetBoolean", s)?;
         Ok(())
     }
 
     /// `fmi2GetString`, copied out at once (the FMU's pointers are valid only until its
     /// next call).
     pub fn get_string(&mut self, refs: &[u32]) -> Result<Vec<String>> {
-        self.before_get("fmi2GetString", refs.len())?;
+        self.before_get("fmi2GetString", Space::String, refs)?;
         if refs.is_empty() {
             return Ok(Vec::new());
         }
@@ -506,7 +664,7 @@ impl Instance {
     /// `fmi2SetReal`.
     pub fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<()> {
         self.length_check("fmi2SetReal", refs.len(), values.len())?;
-        self.before_set("fmi2SetReal", refs.len())?;
+        self.before_set("fmi2SetReal", Space::Real, refs)?;
         if refs.is_empty() {
             return Ok(());
         }
@@ -520,7 +678,7 @@ impl Instance {
     /// `fmi2SetInteger` (also for Enumerations).
     pub fn set_integer(&mut self, refs: &[u32], values: &[i32]) -> Result<()> {
         self.length_check("fmi2SetInteger", refs.len(), values.len())?;
-        self.before_set("fmi2SetInteger", refs.len())?;
+        self.before_set("fmi2SetInteger", Space::Integer, refs)?;
         if refs.is_empty() {
             return Ok(());
         }
@@ -539,22 +697,25 @@ impl Instance {
     /// `fmi2SetBoolean`.
     pub fn set_boolean(&mut self, refs: &[u32], values: &[bool]) -> Result<()> {
         self.length_check("fmi2SetBoolean", refs.len(), values.len())?;
-        self.before_set("fmi2SetBoolean", refs.len())?;
+        self.before_set("fmi2SetBoolean", Space::Boolean, refs)?;
         if refs.is_empty() {
             return Ok(());
         }
-        let raw: Vec<c_int> = values.iter().map(|&b| c_int::from(b)).collect();
+        let mut raw = std::mem::take(&mut self.booleans);
+        raw.clear();
+        raw.extend(values.iter().map(|&b| c_int::from(b)));
         // SAFETY: both arrays have `refs.len()` elements; fmi2Boolean is a 4-byte int.
         let s = unsafe {
             (self.binary.functions.set_boolean)(self.raw(), refs.as_ptr(), refs.len(), raw.as_ptr())
         };
+        self.booleans = raw;
         self.check("fmi2SetBoolean", s).map(drop)
     }
 
     /// `fmi2SetString`.
     pub fn set_string(&mut self, refs: &[u32], values: &[&str]) -> Result<()> {
         self.length_check("fmi2SetString", refs.len(), values.len())?;
-        self.before_set("fmi2SetString", refs.len())?;
+        self.before_set("fmi2SetString", Space::String, refs)?;
         if refs.is_empty() {
             return Ok(());
         }
@@ -583,7 +744,7 @@ impl Instance {
         // SAFETY: a live component in state stepComplete; plain values.
         let raw =
             unsafe { (self.binary.functions.do_step)(self.raw(), current_time, step_size, 1) };
-        self.set_since_step = false;
+        self.feedthrough.clear();
         match Status::from_raw(raw) {
             Status::Discard => {
                 self.state = InstanceState::StepFailed;
@@ -631,7 +792,7 @@ impl Instance {
         let s = unsafe { (self.binary.functions.reset)(self.raw()) };
         self.check("fmi2Reset", s)?;
         self.state = InstanceState::Instantiated;
-        self.set_since_step = false;
+        self.feedthrough.clear();
         Ok(())
     }
 }

@@ -1,15 +1,27 @@
 //! The fixed-step co-simulation master: communication points on the grid
 //! t_n = t_0 + n h (computed, never accumulated), Gauss-Seidel in the feedthrough order or
-//! Jacobi, fmi2Discard and fmi2Terminated handled as the standard says, and per instance
-//! the sequence Set inputs -> DoStep -> Get outputs, so never a Get after a Set before the
-//! next step.
+//! Jacobi, fmi2Discard and fmi2Terminated handled as the standard says.
+//!
+//! Gauss-Seidel, at each communication point t_n (t_0 included), for each component in
+//! the order the declared direct feedthrough requires: get the outputs that depend on no
+//! connected input, set the inputs that feed through (their sources, earlier in the order,
+//! are already at t_n), get the outputs that depend on them; once every component is read,
+//! set the remaining inputs; record; then `fmi2DoStep(t_n, h)` every component. A
+//! controller whose torque is declared to depend on the measured angles thus computes the
+//! torque at t_n from the angles at t_n (no computation delay).
+//!
+//! Jacobi: set every input from the outputs at t_n, step every component, get every
+//! output at t_{n+1}: each connection is delayed by one step and no Get follows a Set.
+//!
+//! Either way the [`Instance`] rule holds: a Get after a Set before the next step only for
+//! outputs whose declared dependencies include an input set since that step.
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::binary::Binary;
 use crate::instance::{Instance, StepOutcome};
-use crate::model_description::{BaseType, Value};
+use crate::model_description::{BaseType, Causality, Value};
 use crate::order::gauss_seidel_order;
 use crate::result::{SimulationResult, StopReason};
 use crate::system::{System, VariableRef};
@@ -18,8 +30,9 @@ use crate::{Error, Result};
 /// How components are stepped within one communication step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Algorithm {
-    /// One after the other in the feedthrough order; later components see the outputs
-    /// of earlier ones at t_{n+1}.
+    /// At each communication point, components are exchanged one after the other in the
+    /// feedthrough order, so an input that feeds through gets its source's output at the
+    /// same point (see the module documentation).
     #[default]
     GaussSeidel,
     /// All from the outputs at t_n.
@@ -113,89 +126,201 @@ impl Grid {
 /// A connected Real input's source: store slot, factor, offset (unit conversion).
 type RealSource = (usize, f64, f64);
 
-/// Batched transfers between one instance and the value store.
+/// Batched reads of one instance's outputs into the value store: value references, store
+/// slots, and a buffer, per base type (preallocated, reused every step).
 #[derive(Default)]
-struct Exchange {
-    get_real: (Vec<u32>, Vec<usize>, Vec<f64>),
-    get_integer: (Vec<u32>, Vec<usize>, Vec<i32>),
-    get_boolean: (Vec<u32>, Vec<usize>, Vec<bool>),
-    /// (value reference, source slot, factor, offset).
-    set_real: (Vec<u32>, Vec<RealSource>, Vec<f64>),
-    set_integer: (Vec<u32>, Vec<usize>, Vec<i32>),
-    set_boolean: (Vec<u32>, Vec<usize>, Vec<bool>),
+struct Gets {
+    real: (Vec<u32>, Vec<usize>, Vec<f64>),
+    integer: (Vec<u32>, Vec<usize>, Vec<i32>),
+    boolean: (Vec<u32>, Vec<usize>, Vec<bool>),
 }
 
-impl Exchange {
-    fn get(
+impl Gets {
+    fn push(&mut self, base_type: BaseType, vr: u32, slot: usize) {
+        match base_type {
+            BaseType::Real => {
+                self.real.0.push(vr);
+                self.real.1.push(slot);
+                self.real.2.push(0.0);
+            }
+            BaseType::Integer | BaseType::Enumeration => {
+                self.integer.0.push(vr);
+                self.integer.1.push(slot);
+                self.integer.2.push(0);
+            }
+            BaseType::Boolean => {
+                self.boolean.0.push(vr);
+                self.boolean.1.push(slot);
+                self.boolean.2.push(false);
+            }
+            BaseType::String => {}
+        }
+    }
+
+    fn run(
         &mut self,
         instance: &mut Instance,
         store: &mut [f64],
         known: &mut [bool],
     ) -> Result<()> {
-        let (refs, slots, buf) = &mut self.get_real;
-        instance.get_real(refs, buf)?;
-        for (s, v) in slots.iter().zip(buf.iter()) {
-            store[*s] = *v;
-            known[*s] = true;
+        let (refs, slots, buf) = &mut self.real;
+        if !refs.is_empty() {
+            instance.get_real(refs, buf)?;
+            for (s, v) in slots.iter().zip(buf.iter()) {
+                store[*s] = *v;
+                known[*s] = true;
+            }
         }
-        let (refs, slots, buf) = &mut self.get_integer;
-        instance.get_integer(refs, buf)?;
-        for (s, v) in slots.iter().zip(buf.iter()) {
-            store[*s] = f64::from(*v);
-            known[*s] = true;
+        let (refs, slots, buf) = &mut self.integer;
+        if !refs.is_empty() {
+            instance.get_integer(refs, buf)?;
+            for (s, v) in slots.iter().zip(buf.iter()) {
+                store[*s] = f64::from(*v);
+                known[*s] = true;
+            }
         }
-        let (refs, slots, buf) = &mut self.get_boolean;
-        instance.get_boolean(refs, buf)?;
-        for (s, v) in slots.iter().zip(buf.iter()) {
-            store[*s] = if *v { 1.0 } else { 0.0 };
-            known[*s] = true;
+        let (refs, slots, buf) = &mut self.boolean;
+        if !refs.is_empty() {
+            instance.get_boolean(refs, buf)?;
+            for (s, v) in slots.iter().zip(buf.iter()) {
+                store[*s] = if *v { 1.0 } else { 0.0 };
+                known[*s] = true;
+            }
         }
         Ok(())
+    }
+}
+
+/// Batched writes of one instance's connected inputs from the value store.
+#[derive(Default)]
+struct Sets {
+    /// (value reference, source slot, factor, offset).
+    real: (Vec<u32>, Vec<RealSource>, Vec<f64>),
+    integer: (Vec<u32>, Vec<usize>, Vec<i32>),
+    boolean: (Vec<u32>, Vec<usize>, Vec<bool>),
+}
+
+impl Sets {
+    fn push(&mut self, base_type: BaseType, vr: u32, source: RealSource) {
+        match base_type {
+            BaseType::Real => {
+                self.real.0.push(vr);
+                self.real.1.push(source);
+                self.real.2.push(0.0);
+            }
+            BaseType::Integer | BaseType::Enumeration => {
+                self.integer.0.push(vr);
+                self.integer.1.push(source.0);
+                self.integer.2.push(0);
+            }
+            BaseType::Boolean => {
+                self.boolean.0.push(vr);
+                self.boolean.1.push(source.0);
+                self.boolean.2.push(false);
+            }
+            BaseType::String => {}
+        }
     }
 
     /// Sets the connected inputs whose sources are known (all of them after the first
     /// exchange); an input whose source is not yet known keeps its own start value.
-    fn set(&mut self, instance: &mut Instance, store: &[f64], known: &[bool]) -> Result<()> {
-        let (refs, sources, buf) = &mut self.set_real;
-        for (b, (s, factor, offset)) in buf.iter_mut().zip(sources.iter()) {
-            *b = factor * store[*s] + offset;
-        }
-        if sources.iter().all(|x| known[x.0]) {
-            instance.set_real(refs, buf)?;
-        } else {
-            for ((r, x), b) in refs.iter().zip(sources.iter()).zip(buf.iter()) {
-                if known[x.0] {
-                    instance.set_real(&[*r], &[*b])?;
+    fn run(&mut self, instance: &mut Instance, store: &[f64], known: &[bool]) -> Result<()> {
+        let (refs, sources, buf) = &mut self.real;
+        if !refs.is_empty() {
+            for (b, (s, factor, offset)) in buf.iter_mut().zip(sources.iter()) {
+                *b = factor * store[*s] + offset;
+            }
+            if sources.iter().all(|x| known[x.0]) {
+                instance.set_real(refs, buf)?;
+            } else {
+                for ((r, x), b) in refs.iter().zip(sources.iter()).zip(buf.iter()) {
+                    if known[x.0] {
+                        instance.set_real(&[*r], &[*b])?;
+                    }
                 }
             }
         }
-        let (refs, sources, buf) = &mut self.set_integer;
-        for (b, s) in buf.iter_mut().zip(sources.iter()) {
-            *b = store[*s] as i32;
-        }
-        if sources.iter().all(|s| known[*s]) {
-            instance.set_integer(refs, buf)?;
-        } else {
-            for ((r, s), b) in refs.iter().zip(sources.iter()).zip(buf.iter()) {
-                if known[*s] {
-                    instance.set_integer(&[*r], &[*b])?;
+        let (refs, sources, buf) = &mut self.integer;
+        if !refs.is_empty() {
+            for (b, s) in buf.iter_mut().zip(sources.iter()) {
+                *b = store[*s] as i32;
+            }
+            if sources.iter().all(|s| known[*s]) {
+                instance.set_integer(refs, buf)?;
+            } else {
+                for ((r, s), b) in refs.iter().zip(sources.iter()).zip(buf.iter()) {
+                    if known[*s] {
+                        instance.set_integer(&[*r], &[*b])?;
+                    }
                 }
             }
         }
-        let (refs, sources, buf) = &mut self.set_boolean;
-        for (b, s) in buf.iter_mut().zip(sources.iter()) {
-            *b = store[*s] != 0.0;
-        }
-        if sources.iter().all(|s| known[*s]) {
-            instance.set_boolean(refs, buf)?;
-        } else {
-            for ((r, s), b) in refs.iter().zip(sources.iter()).zip(buf.iter()) {
-                if known[*s] {
-                    instance.set_boolean(&[*r], &[*b])?;
+        let (refs, sources, buf) = &mut self.boolean;
+        if !refs.is_empty() {
+            for (b, s) in buf.iter_mut().zip(sources.iter()) {
+                *b = store[*s] != 0.0;
+            }
+            if sources.iter().all(|s| known[*s]) {
+                instance.set_boolean(refs, buf)?;
+            } else {
+                for ((r, s), b) in refs.iter().zip(sources.iter()).zip(buf.iter()) {
+                    if known[*s] {
+                        instance.set_boolean(&[*r], &[*b])?;
+                    }
                 }
             }
         }
         Ok(())
+    }
+}
+
+/// The transfers between one instance and the value store, split by direct feedthrough:
+/// `fed_inputs` are the connected inputs that some output of the same FMU depends on
+/// (declared dependencies), `fed_outputs` the read outputs that depend on one of them.
+#[derive(Default)]
+struct Exchange {
+    free_outputs: Gets,
+    fed_outputs: Gets,
+    fed_inputs: Sets,
+    other_inputs: Sets,
+}
+
+impl Exchange {
+    /// Every read output (no Set since the last step).
+    fn get_all(
+        &mut self,
+        instance: &mut Instance,
+        store: &mut [f64],
+        known: &mut [bool],
+    ) -> Result<()> {
+        self.free_outputs.run(instance, store, known)?;
+        self.fed_outputs.run(instance, store, known)
+    }
+
+    /// Every connected input.
+    fn set_all(&mut self, instance: &mut Instance, store: &[f64], known: &[bool]) -> Result<()> {
+        self.fed_inputs.run(instance, store, known)?;
+        self.other_inputs.run(instance, store, known)
+    }
+
+    /// Gauss-Seidel at a communication point: the outputs that depend on no connected
+    /// input, then the feedthrough inputs (their sources were exchanged earlier in the
+    /// order), then the outputs that depend on them. The other inputs are set once every
+    /// component has been read ([`Exchange::set_other`]).
+    fn gauss_seidel(
+        &mut self,
+        instance: &mut Instance,
+        store: &mut [f64],
+        known: &mut [bool],
+    ) -> Result<()> {
+        self.free_outputs.run(instance, store, known)?;
+        self.fed_inputs.run(instance, store, known)?;
+        self.fed_outputs.run(instance, store, known)
+    }
+
+    /// The inputs that feed through to no output, from the outputs at the current point.
+    fn set_other(&mut self, instance: &mut Instance, store: &[f64], known: &[bool]) -> Result<()> {
+        self.other_inputs.run(instance, store, known)
     }
 }
 
@@ -261,6 +386,30 @@ pub fn simulate(system: &System, options: &SimulationOptions) -> Result<Simulati
     }
     let mut store = vec![0.0f64; slot_of.len()];
     let mut known = vec![false; slot_of.len()];
+    // Per component: the connected inputs, and which of them feed through to an output.
+    let mut connected_inputs: Vec<Vec<usize>> = vec![Vec::new(); system.components.len()];
+    for c in &system.connections {
+        connected_inputs[c.to.component].push(c.to.variable);
+    }
+    let feedthrough: Vec<Vec<usize>> = system
+        .components
+        .iter()
+        .zip(&connected_inputs)
+        .map(|(c, inputs)| {
+            let md = &c.fmu.model_description;
+            let mut fed: Vec<usize> = md
+                .model_variables
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.causality == Causality::Output)
+                .flat_map(|(position, _)| md.output_input_dependencies(position))
+                .filter(|i| inputs.contains(i))
+                .collect();
+            fed.sort_unstable();
+            fed.dedup();
+            fed
+        })
+        .collect();
     let mut exchanges: Vec<Exchange> = (0..system.components.len())
         .map(|_| Exchange::default())
         .collect();
@@ -268,48 +417,29 @@ pub fn simulate(system: &System, options: &SimulationOptions) -> Result<Simulati
     reads.sort();
     for (r, s) in reads {
         let v = system.variable(r);
+        let md = &system.components[r.component].fmu.model_description;
+        let fed = md
+            .output_input_dependencies(r.variable)
+            .iter()
+            .any(|i| feedthrough[r.component].contains(i));
         let e = &mut exchanges[r.component];
-        match v.base_type() {
-            BaseType::Real => {
-                e.get_real.0.push(v.value_reference);
-                e.get_real.1.push(s);
-                e.get_real.2.push(0.0);
-            }
-            BaseType::Integer | BaseType::Enumeration => {
-                e.get_integer.0.push(v.value_reference);
-                e.get_integer.1.push(s);
-                e.get_integer.2.push(0);
-            }
-            BaseType::Boolean => {
-                e.get_boolean.0.push(v.value_reference);
-                e.get_boolean.1.push(s);
-                e.get_boolean.2.push(false);
-            }
-            BaseType::String => {}
-        }
+        let gets = if fed {
+            &mut e.fed_outputs
+        } else {
+            &mut e.free_outputs
+        };
+        gets.push(v.base_type(), v.value_reference, s);
     }
     for c in &system.connections {
         let v = system.variable(c.to);
         let s = slot_of[&c.from];
         let e = &mut exchanges[c.to.component];
-        match v.base_type() {
-            BaseType::Real => {
-                e.set_real.0.push(v.value_reference);
-                e.set_real.1.push((s, c.factor, c.offset));
-                e.set_real.2.push(0.0);
-            }
-            BaseType::Integer | BaseType::Enumeration => {
-                e.set_integer.0.push(v.value_reference);
-                e.set_integer.1.push(s);
-                e.set_integer.2.push(0);
-            }
-            BaseType::Boolean => {
-                e.set_boolean.0.push(v.value_reference);
-                e.set_boolean.1.push(s);
-                e.set_boolean.2.push(false);
-            }
-            BaseType::String => {}
-        }
+        let sets = if feedthrough[c.to.component].contains(&c.to.variable) {
+            &mut e.fed_inputs
+        } else {
+            &mut e.other_inputs
+        };
+        sets.push(v.base_type(), v.value_reference, (s, c.factor, c.offset));
         // Until the source is read, the source's start value (if it has one) stands in.
         if let Some(start) = &system.variable(c.from).start {
             if !known[s] {
@@ -361,14 +491,33 @@ pub fn simulate(system: &System, options: &SimulationOptions) -> Result<Simulati
                 }
             })?;
         }
+        instance.use_model_structure(md);
         instance.enter_initialization_mode()?;
         instances.push(instance);
     }
     // Initialization in the feedthrough order: Set inputs -> Exit -> Get outputs.
     for &k in &order {
-        exchanges[k].set(&mut instances[k], &store, &known)?;
+        exchanges[k].set_all(&mut instances[k], &store, &known)?;
         instances[k].exit_initialization_mode()?;
-        exchanges[k].get(&mut instances[k], &mut store, &mut known)?;
+        exchanges[k].get_all(&mut instances[k], &mut store, &mut known)?;
+    }
+    // Gauss-Seidel exchanges at every communication point, t_0 included (the components
+    // later in the order have only now produced the outputs at t_0 that earlier ones need).
+    let gauss_seidel_point = |instances: &mut [Instance],
+                              exchanges: &mut [Exchange],
+                              store: &mut [f64],
+                              known: &mut [bool]|
+     -> Result<()> {
+        for &k in &order {
+            exchanges[k].gauss_seidel(&mut instances[k], store, known)?;
+        }
+        for &k in &order {
+            exchanges[k].set_other(&mut instances[k], store, known)?;
+        }
+        Ok(())
+    };
+    if options.algorithm == Algorithm::GaussSeidel {
+        gauss_seidel_point(&mut instances, &mut exchanges, &mut store, &mut known)?;
     }
 
     let mut result = SimulationResult::new(
@@ -401,18 +550,18 @@ pub fn simulate(system: &System, options: &SimulationOptions) -> Result<Simulati
         let outcome = (|| -> Result<Option<(usize, StepOutcome)>> {
             match options.algorithm {
                 Algorithm::GaussSeidel => {
+                    // The inputs at t_n were set at the exchange of t_n.
                     for &k in &order {
-                        exchanges[k].set(&mut instances[k], &store, &known)?;
                         let o = instances[k].do_step(t, h)?;
                         if o != StepOutcome::Completed {
                             return Ok(Some((k, o)));
                         }
-                        exchanges[k].get(&mut instances[k], &mut store, &mut known)?;
                     }
+                    gauss_seidel_point(&mut instances, &mut exchanges, &mut store, &mut known)?;
                 }
                 Algorithm::Jacobi => {
                     for &k in &order {
-                        exchanges[k].set(&mut instances[k], &store, &known)?;
+                        exchanges[k].set_all(&mut instances[k], &store, &known)?;
                     }
                     for &k in &order {
                         let o = instances[k].do_step(t, h)?;
@@ -421,7 +570,7 @@ pub fn simulate(system: &System, options: &SimulationOptions) -> Result<Simulati
                         }
                     }
                     for &k in &order {
-                        exchanges[k].get(&mut instances[k], &mut store, &mut known)?;
+                        exchanges[k].get_all(&mut instances[k], &mut store, &mut known)?;
                     }
                 }
             }

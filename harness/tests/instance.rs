@@ -1,6 +1,7 @@
 //! The instance API on the fixture FMU: the FMI state machine is enforced before the FMU
-//! sees a wrong call, the harness rule "no Get after a Set before the next step" holds,
-//! and the variadic logger delivers formatted messages.
+//! sees a wrong call, the harness rule "a Get after a Set before the next step only for
+//! outputs that depend on an input set" holds, and the variadic logger delivers formatted
+//! messages.
 mod common;
 
 use std::sync::Arc;
@@ -8,19 +9,29 @@ use std::sync::Arc;
 use dualv_harness::{Binary, Error, Fmu, Instance, InstanceState, StepOutcome};
 
 fn instance(dir: &std::path::Path) -> Instance {
-    let fmu = Fmu::open(&common::lag_folder(dir)).unwrap();
+    instance_of(&common::lag_folder(dir), "lag", false)
+}
+
+/// An instance of the FMU in `folder`; with `structure`, the harness knows its declared
+/// feedthrough.
+fn instance_of(folder: &std::path::Path, name: &str, structure: bool) -> Instance {
+    let fmu = Fmu::open(folder).unwrap();
     let binary = Arc::new(Binary::load(&fmu.binary_path()).unwrap());
     assert_eq!(binary.version, "2.0");
     assert_eq!(binary.types_platform, "default");
-    Instance::instantiate(
+    let mut instance = Instance::instantiate(
         binary,
-        "lag",
+        name,
         &fmu.model_description.guid,
         &fmu.resource_uri(),
         true,
         false,
     )
-    .unwrap()
+    .unwrap();
+    if structure {
+        instance.use_model_structure(&fmu.model_description);
+    }
+    instance
 }
 
 #[test]
@@ -83,6 +94,61 @@ fn no_get_after_a_set_until_the_next_step() {
     lag.get_integer(&[0], &mut steps).unwrap();
     assert_eq!(steps[0], 1);
     assert_eq!(lag.get_string(&[0]).unwrap(), ["lag"]);
+}
+
+/// Issue 6: outputs declared as direct feedthrough of an input may be read after that
+/// input is set (the FMU must recompute them); any other read after a Set is refused.
+#[test]
+fn get_after_set_only_for_outputs_that_depend_on_an_input_set() {
+    let dir = tempfile::tempdir().unwrap();
+    // The gain: y = d u (d = 2), declared dependent on u; `steps` depends on nothing,
+    // `positive` (y > 0) on u.
+    let mut gain = instance_of(&common::gain_folder(dir.path()), "gain", true);
+    gain.setup_experiment(None, 0.0, None).unwrap();
+    gain.enter_initialization_mode().unwrap();
+    gain.exit_initialization_mode().unwrap();
+    gain.set_real(&[0], &[1.5]).unwrap();
+    let mut y = [f64::NAN];
+    gain.get_real(&[1], &mut y).unwrap();
+    assert_eq!(y[0], 3.0, "the FMU recomputed y from the new u");
+    let mut positive = [false];
+    gain.get_boolean(&[0], &mut positive).unwrap();
+    assert!(positive[0]);
+    let mut steps = [-1];
+    match gain.get_integer(&[0], &mut steps) {
+        Err(Error::CallSequence {
+            function, reason, ..
+        }) => {
+            assert_eq!(function, "fmi2GetInteger");
+            assert!(reason.contains("steps"), "{reason}");
+            assert!(
+                reason.contains("declared dependencies include none"),
+                "{reason}"
+            );
+        }
+        other => panic!("unexpected {other:?}"),
+    }
+    // A parameter is no output: after a Set it is not read before the next step.
+    let mut d = [0.0];
+    assert!(matches!(
+        gain.get_real(&[5], &mut d),
+        Err(Error::CallSequence { .. })
+    ));
+    // After the step every output may be read again.
+    gain.do_step(0.0, 0.1).unwrap();
+    gain.get_integer(&[0], &mut steps).unwrap();
+    assert_eq!(steps[0], 1);
+
+    // The lag declares y independent of u: refused even with its model structure known.
+    let mut lag = instance_of(&common::lag_folder(dir.path()), "lag", true);
+    lag.setup_experiment(None, 0.0, None).unwrap();
+    lag.enter_initialization_mode().unwrap();
+    lag.exit_initialization_mode().unwrap();
+    lag.set_real(&[0], &[1.0]).unwrap();
+    assert!(matches!(
+        lag.get_real(&[1], &mut y),
+        Err(Error::CallSequence { .. })
+    ));
 }
 
 #[test]
