@@ -14,6 +14,7 @@ use dualv_model::{forward_kinematics, wrap_angle, Data, Joints, Model, Pose};
 use crate::config::{ConfigError, ControllerConfig, Feedforward};
 use crate::fault::Fault;
 use crate::projection::{internal_component, project, saturate_uniformly};
+use crate::snapshot::{ControllerState, FilterHistory};
 use crate::velocity_filter::FilteredDifferentiator;
 
 /// The desired task-space state at one tick.
@@ -246,6 +247,26 @@ impl Controller {
                 Err(fault)
             }
         }
+    }
+
+    /// The filter histories (position rate, error rate), for a snapshot.
+    pub(crate) fn filter_histories(&self) -> (FilterHistory, FilterHistory) {
+        (self.position_rate.history(), self.error_rate.history())
+    }
+
+    /// The last pose of forward kinematics and its last step, for a snapshot.
+    pub(crate) fn pose_memory(&self) -> (Pose, Pose) {
+        (self.last_pose, self.last_pose_step)
+    }
+
+    /// Puts back a validated snapshot (see [`Controller::restore`]).
+    pub(crate) fn set_runtime_state(&mut self, state: &ControllerState) {
+        self.position_rate.set_history(&state.position_rate);
+        self.error_rate.set_history(&state.error_rate);
+        self.last_pose = state.last_pose;
+        self.last_pose_step = state.last_pose_step;
+        self.status = state.status;
+        self.output = state.output;
     }
 
     fn compute(&mut self, q: &Joints, reference: &Reference) -> Result<(), Fault> {

@@ -8,6 +8,8 @@
 //! - [`projection`]: the projector R and the saturation that keeps R tau in the range.
 //! - [`controller`]: one tick, its outputs and its faults ([`fault`]).
 //! - [`tracker`]: a trajectory program and the controller on the tick grid.
+//! - [`snapshot`]: the runtime state of both as plain data and fixed-size bytes, to save
+//!   and resume a run bit for bit.
 //!
 //! A tick does no heap allocation and no I/O.
 #![deny(missing_docs)]
@@ -17,6 +19,7 @@ pub mod controller;
 pub mod fault;
 pub mod gains;
 pub mod projection;
+pub mod snapshot;
 pub mod tracker;
 pub mod velocity_filter;
 
@@ -24,4 +27,5 @@ pub use config::{ConfigError, ControllerConfig, Feedforward};
 pub use controller::{Controller, Reference, Status, TickOutput};
 pub use fault::Fault;
 pub use gains::{gains_from_bandwidth, ScalarGains};
+pub use snapshot::{ControllerState, FilterHistory, SnapshotError, TrackerState};
 pub use tracker::Tracker;

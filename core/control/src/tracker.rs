@@ -6,6 +6,7 @@ use dualv_trajectory::{Program, Sample};
 
 use crate::controller::{Controller, Reference, Status, TickOutput};
 use crate::fault::Fault;
+use crate::snapshot::ControllerState;
 
 /// Samples the program at t_k = k h (never accumulated) and ticks the controller.
 #[derive(Clone, Debug)]
@@ -79,5 +80,16 @@ impl Tracker {
     /// Idle, running or faulted.
     pub fn status(&self) -> Status {
         self.controller.status()
+    }
+
+    /// Puts back a validated snapshot (see [`Tracker::restore`]); the sample of the last tick
+    /// is recomputed exactly as [`Tracker::tick`] computed it.
+    pub(crate) fn set_runtime_state(&mut self, next_tick: u64, controller: &ControllerState) {
+        self.controller.set_runtime_state(controller);
+        self.next_tick = next_tick;
+        let last = next_tick.saturating_sub(1);
+        self.sample = self
+            .program
+            .sample(last as f64 * self.controller.config().period);
     }
 }

@@ -19,6 +19,8 @@
 
 use dualv_model::{wrap_angle, Joints};
 
+use crate::snapshot::FilterHistory;
+
 /// Damping of the filter's prototype (Butterworth).
 pub const FILTER_DAMPING: f64 = core::f64::consts::FRAC_1_SQRT_2;
 
@@ -85,6 +87,22 @@ impl FilteredDifferentiator {
     /// The latest estimate [rad/s].
     pub fn rate(&self) -> Joints {
         self.outputs[0]
+    }
+
+    /// The history, for a snapshot.
+    pub(crate) fn history(&self) -> FilterHistory {
+        FilterHistory {
+            inputs: self.inputs,
+            outputs: self.outputs,
+            primed: self.primed,
+        }
+    }
+
+    /// Puts back a history taken by [`FilteredDifferentiator::history`].
+    pub(crate) fn set_history(&mut self, history: &FilterHistory) {
+        self.inputs = history.inputs;
+        self.outputs = history.outputs;
+        self.primed = history.primed;
     }
 }
 
