@@ -1,17 +1,33 @@
 //! The paper's experiment (Section V) in closed loop against the simulated Dual-V, in both
 //! timings: writes one CSV per run and prints a side-by-side summary.
 //!
+//! - `--through rust` (default): the controller drives the simulated robot directly.
+//! - `--through fmi --fmu-dir DIR`: the DualVController and DualVPlant FMUs in DIR, run by
+//!   the dualv-harness master from the shipped SSP system through the FMI C ABI.
+//! - `--through both`: both, side by side, with their largest difference.
+//!
 //! `cargo run --release -p dualv-verification --bin dualv-experiment -- --out out`
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
-use clap::Parser;
+use clap::{Parser, ValueEnum};
 use dualv_control::{ControllerConfig, Feedforward};
 use dualv_model::Model;
 use dualv_trajectory::{Program, Timing};
+use dualv_verification::fmi::{agreement, default_system, simulate_fmi, FmiOptions};
 use dualv_verification::{simulate, summarize, Record, RunOptions, Summary};
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Through {
+    /// The Rust-only closed loop (the reference).
+    Rust,
+    /// The two FMUs through the harness.
+    Fmi,
+    /// Both, side by side.
+    Both,
+}
 
 #[derive(Parser)]
 #[command(about = "Closed-loop reference experiment of the Dual-V, classical vs proposed timing")]
@@ -19,6 +35,15 @@ struct Args {
     /// Folder for the CSV files.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// How the loop is closed.
+    #[arg(long, value_enum, default_value = "rust")]
+    through: Through,
+    /// Folder with DualVController.fmu and DualVPlant.fmu (for --through fmi or both).
+    #[arg(long)]
+    fmu_dir: Option<PathBuf>,
+    /// The closed-loop system (.ssd or .ssp); default: the shipped one.
+    #[arg(long)]
+    system: Option<PathBuf>,
     /// Blend time of the proposed timing [s].
     #[arg(long, default_value_t = 0.1)]
     blend_time: f64,
@@ -50,7 +75,12 @@ fn write_csv(path: &PathBuf, records: &[Record]) -> std::io::Result<()> {
     )?;
     for r in records {
         write!(w, "{},{},{}", r.time, r.segment, r.lambda)?;
-        for v in r.desired.iter().chain(r.actual.iter()).chain(r.torque.iter()) {
+        for v in r
+            .desired
+            .iter()
+            .chain(r.actual.iter())
+            .chain(r.torque.iter())
+        {
             write!(w, ",{v}")?;
         }
         writeln!(w, ",{},{}", r.internal_before, r.internal_sent)?;
@@ -58,50 +88,76 @@ fn write_csv(path: &PathBuf, records: &[Record]) -> std::io::Result<()> {
     w.flush()
 }
 
-fn print_summary(classical: &Summary, proposed: &Summary) {
-    let row = |name: &str, c: String, p: String| println!("{name:<42} {c:>14} {p:>14}");
-    row("", "classical".into(), "proposed".into());
+/// One run's summary under a column heading.
+struct Column {
+    heading: String,
+    summary: Summary,
+}
+
+fn print_summary(columns: &[Column]) {
+    let row = |name: &str, cells: Vec<String>| {
+        let mut line = format!("{name:<46}");
+        for c in cells {
+            line.push_str(&format!(" {c:>18}"));
+        }
+        println!("{line}");
+    };
+    let each = |f: &dyn Fn(&Summary) -> String| columns.iter().map(|c| f(&c.summary)).collect();
+    row("", columns.iter().map(|c| c.heading.clone()).collect());
     row(
         "Cartesian RMS error [um]",
-        format!("{:.3}", classical.rms_error * 1e6),
-        format!("{:.3}", proposed.rms_error * 1e6),
+        each(&|s| format!("{:.3}", s.rms_error * 1e6)),
     );
     row(
         "Cartesian peak error [um]",
-        format!("{:.3}", classical.peak_error * 1e6),
-        format!("{:.3}", proposed.peak_error * 1e6),
+        each(&|s| format!("{:.3}", s.peak_error * 1e6)),
     );
     row(
         "peak rotation error [mrad]",
-        format!("{:.4}", classical.peak_rotation_error * 1e3),
-        format!("{:.4}", proposed.peak_rotation_error * 1e3),
+        each(&|s| format!("{:.4}", s.peak_rotation_error * 1e3)),
     );
-    for ((name, t, c), (_, _, p)) in classical
-        .start_torque_peaks
-        .iter()
-        .zip(&proposed.start_torque_peaks)
-    {
-        row(
-            &format!("peak |tau| at {name} start (t = {t} s) [N m]"),
-            format!("{c:.2}"),
-            format!("{p:.2}"),
-        );
+    if let Some(first) = columns.first() {
+        for (i, (name, t, _)) in first.summary.start_torque_peaks.iter().enumerate() {
+            row(
+                &format!("peak |tau| at {name} start (t = {t} s) [N m]"),
+                each(&|s| {
+                    s.start_torque_peaks
+                        .get(i)
+                        .map_or("-".to_string(), |p| format!("{:.2}", p.2))
+                }),
+            );
+        }
     }
     row(
         "peak |tau| over the run [N m]",
-        format!("{:.2}", classical.peak_torque),
-        format!("{:.2}", proposed.peak_torque),
+        each(&|s| format!("{:.2}", s.peak_torque)),
     );
     row(
         "peak internal torque before projection [N m]",
-        format!("{:.3e}", classical.peak_internal_before),
-        format!("{:.3e}", proposed.peak_internal_before),
+        each(&|s| format!("{:.3e}", s.peak_internal_before)),
     );
     row(
         "peak internal torque sent [N m]",
-        format!("{:.3e}", classical.peak_internal_sent),
-        format!("{:.3e}", proposed.peak_internal_sent),
+        each(&|s| format!("{:.3e}", s.peak_internal_sent)),
     );
+}
+
+fn fmi_settings(args: &Args, timing: &str) -> Vec<(String, String)> {
+    let mut settings = vec![
+        ("controller.timing".to_string(), timing.to_string()),
+        (
+            "controller.blend_time".to_string(),
+            args.blend_time.to_string(),
+        ),
+        (
+            "controller.feedforward".to_string(),
+            args.feedforward.clone(),
+        ),
+    ];
+    if args.no_projection {
+        settings.push(("controller.projection".to_string(), "false".to_string()));
+    }
+    settings
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -110,37 +166,112 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut config = ControllerConfig::for_model(&model)?;
     config.feedforward = feedforward(&args.feedforward)?;
     config.projection = !args.no_projection;
+    let fmi = matches!(args.through, Through::Fmi | Through::Both);
+    let rust = matches!(args.through, Through::Rust | Through::Both);
+    let fmu_dir = match (&args.fmu_dir, fmi) {
+        (Some(d), _) => Some(d.clone()),
+        (None, false) => None,
+        (None, true) => {
+            return Err("--through fmi or both needs --fmu-dir (the folder with \
+                        DualVController.fmu and DualVPlant.fmu; ./scripts/experiment.sh builds \
+                        them into out/fmu)"
+                .into())
+        }
+    };
     std::fs::create_dir_all(&args.out)?;
-    let mut summaries = Vec::new();
-    for (name, timing) in [
-        ("classical", Timing::Classical),
+    let mut columns = Vec::new();
+    let mut agreements = Vec::new();
+    for (name, timing, fmi_timing) in [
+        ("classical", Timing::Classical, "classical"),
         (
             "proposed",
             Timing::Trapezoid {
                 blend: args.blend_time,
             },
+            "trapezoid",
         ),
     ] {
         let program = Program::reference(timing)?;
-        let started = std::time::Instant::now();
-        let records = simulate(
-            program.clone(),
-            model.clone(),
-            config,
-            &RunOptions::new(model.clone()),
-        )?;
-        let path = args.out.join(format!("closed_loop_{name}.csv"));
-        write_csv(&path, &records)?;
-        println!(
-            "{name}: {} ticks of {} s simulated in {:.2} s -> {}",
-            records.len(),
-            config.period,
-            started.elapsed().as_secs_f64(),
-            path.display()
-        );
-        summaries.push(summarize(&program, &records));
+        // The figures of merit cover the program; a run may go on at rest after it (the
+        // shipped system stops at 14.5 s, 4 s after the program's end).
+        let span = |records: &[Record]| {
+            let end = records
+                .iter()
+                .position(|r| r.time > program.duration() + 1e-9)
+                .unwrap_or(records.len());
+            summarize(&program, &records[..end])
+        };
+        let mut fmi_records = None;
+        let mut settle = 0.0;
+        if let Some(dir) = &fmu_dir {
+            let options = FmiOptions {
+                system: args.system.clone().unwrap_or_else(default_system),
+                settings: fmi_settings(&args, fmi_timing),
+                ..FmiOptions::new(dir)
+            };
+            let run = simulate_fmi(&options, &model)?;
+            let path = args.out.join(format!("closed_loop_{name}.csv"));
+            write_csv(&path, &run.records)?;
+            println!(
+                "{name}, FMI: {} communication steps of {} s through the harness in {:.2} s \
+                 (real-time factor {:.1}) -> {}",
+                run.result.steps,
+                run.result.grid.step_size,
+                run.wall_time().as_secs_f64(),
+                run.real_time_factor(),
+                path.display()
+            );
+            columns.push(Column {
+                heading: format!("{name} (FMI)"),
+                summary: span(&run.records),
+            });
+            // The reference covers the same span, so the runs compare point by point.
+            settle = (run.result.grid.stop_time - program.duration()).max(0.0);
+            fmi_records = Some(run.records);
+        }
+        if rust {
+            let started = std::time::Instant::now();
+            let records = simulate(
+                program.clone(),
+                model.clone(),
+                config,
+                &RunOptions {
+                    settle,
+                    ..RunOptions::new(model.clone())
+                },
+            )?;
+            let file = if fmi {
+                format!("closed_loop_{name}_rust.csv")
+            } else {
+                format!("closed_loop_{name}.csv")
+            };
+            let path = args.out.join(file);
+            write_csv(&path, &records)?;
+            println!(
+                "{name}, Rust only: {} ticks of {} s simulated in {:.2} s -> {}",
+                records.len(),
+                config.period,
+                started.elapsed().as_secs_f64(),
+                path.display()
+            );
+            columns.push(Column {
+                heading: format!("{name} (Rust)"),
+                summary: span(&records),
+            });
+            if let Some(f) = &fmi_records {
+                agreements.push((name, f.len(), records.len(), agreement(f, &records)));
+            }
+        }
     }
     println!();
-    print_summary(&summaries[0], &summaries[1]);
+    println!("figures over the program (the runs may continue at rest after it):");
+    print_summary(&columns);
+    for (name, nf, nr, a) in agreements {
+        println!(
+            "{name}: FMI vs Rust only over {} points ({nf} vs {nr}): max |dX| = {:.2e} m, \
+             max |dtau| = {:.2e} N m, max |dt| = {:.1e} s",
+            a.records, a.position, a.torque, a.time
+        );
+    }
     Ok(())
 }
