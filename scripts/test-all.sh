@@ -12,6 +12,9 @@ scripts/setup-fmpy.sh
 echo "== build the FMUs into out/fmu"
 cargo run --quiet --release -p dualv-fmu-pack -- out/fmu
 
+echo "== the model builds without std (for the drive runtime and any target)"
+cargo build --quiet -p dualv-model --no-default-features
+
 echo "== Rust tests (workspace)"
 export DUALV_FMU_DIR="$root/out/fmu"
 cargo test --workspace --quiet
