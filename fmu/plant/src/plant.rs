@@ -1,4 +1,5 @@
-//! The plant model behind the FMI glue: parameters, the RK4 integrator, the outputs.
+//! The plant model behind the FMI glue: parameters, sub-stepping of the shared RK4
+//! integrator ([`dualv_model::simulation`]), the outputs.
 
 use std::path::{Path, PathBuf};
 
@@ -6,7 +7,8 @@ use dualv_fmi2::{
     CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
     StateReader, StateWriter,
 };
-use dualv_model::{dynamics, singularity_margins, Data, Error as ModelError, Joints, Model, Pose};
+use dualv_model::simulation::{rk4_step, PlantState};
+use dualv_model::{singularity_margins, Data, Error as ModelError, Joints, Model, Pose};
 
 use crate::variables::{
     vr, DEFAULT_COULOMB_SMOOTHING, DEFAULT_MAX_STEP, DEFAULT_SINGULARITY_MARGIN, INFO,
@@ -55,16 +57,15 @@ pub struct Plant {
     resource_dir: Option<PathBuf>,
     /// The mechanism, rebuilt from the parameters when they change before initialization.
     model: Model,
-    /// Whether `model`, `x`, `xdot` and `data` reflect the current parameters.
+    /// Whether `model`, `state` and `data` reflect the current parameters.
     built: bool,
     /// Plate pose X and rate Xdot: the integrator state.
-    x: Pose,
-    xdot: Pose,
+    state: PlantState,
     /// Input torques [N m], held over a step.
     tau: Joints,
-    /// Kinematics at (x, xdot): the outputs q, qdot come from here.
+    /// Kinematics at the state: the outputs q, qdot come from here.
     data: Data,
-    /// Scratch workspace of the integrator stages.
+    /// Workspace of the integrator; after a successful step, the kinematics at its end.
     stage: Data,
 }
 
@@ -123,8 +124,7 @@ impl Plant {
         self.check_margin(&model, &data)
             .map_err(|m| ModelFailure::error(format!("X0 is not a usable initial pose: {m}")))?;
         self.model = model;
-        self.x = x;
-        self.xdot = Pose::zeros();
+        self.state = PlantState::at_rest(x);
         self.data = data;
         self.built = true;
         Ok(())
@@ -142,26 +142,6 @@ impl Plant {
             }
         }
         Ok(())
-    }
-
-    /// Plate acceleration at (x, xdot) under the held torques.
-    fn acceleration(&mut self, x: &Pose, xdot: &Pose) -> Result<Pose, ModelError> {
-        self.stage.update(&self.model, x, xdot)?;
-        dynamics::forward_dynamics(&self.model, &self.stage, &self.tau)
-    }
-
-    /// One classical RK4 step of (X, Xdot) by `dt`.
-    fn rk4(&mut self, x: &Pose, v: &Pose, dt: f64) -> Result<(Pose, Pose), ModelError> {
-        let a1 = self.acceleration(x, v)?;
-        let (x2, v2) = (x + v * (dt / 2.0), v + a1 * (dt / 2.0));
-        let a2 = self.acceleration(&x2, &v2)?;
-        let (x3, v3) = (x + v2 * (dt / 2.0), v + a2 * (dt / 2.0));
-        let a3 = self.acceleration(&x3, &v3)?;
-        let (x4, v4) = (x + v3 * dt, v + a3 * dt);
-        let a4 = self.acceleration(&x4, &v4)?;
-        let x_new = x + (v + v2 * 2.0 + v3 * 2.0 + v4) * (dt / 6.0);
-        let v_new = v + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (dt / 6.0);
-        Ok((x_new, v_new))
     }
 
     /// The number of equal sub-steps for a communication step `h`.
@@ -206,8 +186,7 @@ impl FmiModel for Plant {
             resource_dir: env.resource_dir.clone(),
             model: Model::dual_v(),
             built: false,
-            x: Pose::zeros(),
-            xdot: Pose::zeros(),
+            state: PlantState::at_rest(Pose::zeros()),
             tau: Joints::zeros(),
             data: Data::new(),
             stage: Data::new(),
@@ -234,8 +213,8 @@ impl FmiModel for Plant {
         Ok(match r {
             11..=14 => self.data.q[(r - 11) as usize],
             21..=24 => self.data.qdot[(r - 21) as usize],
-            31..=33 => self.x[(r - 31) as usize],
-            41..=43 => self.xdot[(r - 41) as usize],
+            31..=33 => self.state.pose[(r - 31) as usize],
+            41..=43 => self.state.rate[(r - 41) as usize],
             _ => {
                 return Err(ModelFailure::error(format!(
                     "no Real with value reference {r}"
@@ -323,9 +302,9 @@ impl FmiModel for Plant {
         if log.events_enabled() {
             log.event(&format!(
                 "DualVPlant ready at X0 = ({:?}, {:?}, {:?}), q = {:?} rad, {} RK4 sub-step(s) per 100 us",
-                self.x.x,
-                self.x.y,
-                self.x.z,
+                self.state.pose.x,
+                self.state.pose.y,
+                self.state.pose.z,
                 self.data.q.as_slice(),
                 Plant::substeps(1e-4, self.params.max_step)
             ));
@@ -336,26 +315,26 @@ impl FmiModel for Plant {
     fn do_step(&mut self, time: f64, step: f64, _log: &mut Log<'_>) -> Result<(), ModelFailure> {
         let n = Plant::substeps(step, self.params.max_step);
         let dt = step / n as f64;
-        let (mut x, mut v) = (self.x, self.xdot);
+        // The shared integrator works in `stage`; `state` and `data` change only once the
+        // whole step is good, so a discarded step leaves the outputs at its start.
+        let mut state = self.state;
         for k in 0..n {
             let t = time + k as f64 * dt;
-            let (xn, vn) = self.rk4(&x, &v, dt).map_err(|e| match e {
-                ModelError::NonFinite { .. } => {
-                    ModelFailure::error(format!("at t = {t:?} s the integration diverged: {e}"))
-                }
-                _ => discard(t, e),
-            })?;
-            x = xn;
-            v = vn;
+            state =
+                rk4_step(&self.model, &mut self.stage, &state, &self.tau, dt).map_err(
+                    |e| match e {
+                        ModelError::NonFinite { .. } => ModelFailure::error(format!(
+                            "at t = {t:?} s the integration diverged: {e}"
+                        )),
+                        _ => discard(t, e),
+                    },
+                )?;
         }
-        let mut data = self.data.clone();
-        data.update(&self.model, &x, &v)
-            .map_err(|e| discard(time + step, e))?;
-        self.check_margin(&self.model, &data)
+        // `stage` holds the kinematics at the end of the last sub-step.
+        self.check_margin(&self.model, &self.stage)
             .map_err(|m| discard(time + step, m))?;
-        self.x = x;
-        self.xdot = v;
-        self.data = data;
+        self.state = state;
+        core::mem::swap(&mut self.data, &mut self.stage);
         Ok(())
     }
 
@@ -372,8 +351,8 @@ impl FmiModel for Plant {
         ]);
         out.str(&p.parameter_file);
         out.bool(self.built);
-        out.f64s(self.x.as_slice());
-        out.f64s(self.xdot.as_slice());
+        out.f64s(self.state.pose.as_slice());
+        out.f64s(self.state.rate.as_slice());
         out.f64s(self.tau.as_slice());
     }
 
@@ -406,10 +385,12 @@ impl FmiModel for Plant {
             self.build().map_err(|_| CodecError::BadValue {
                 what: "parameters (the mechanism cannot be rebuilt from them)",
             })?;
-            self.x = Pose::from(x);
-            self.xdot = Pose::from(xdot);
+            self.state = PlantState {
+                pose: Pose::from(x),
+                rate: Pose::from(xdot),
+            };
             self.data
-                .update(&self.model, &self.x, &self.xdot)
+                .update(&self.model, &self.state.pose, &self.state.rate)
                 .map_err(|_| CodecError::BadValue { what: "pose" })?;
         }
         Ok(())

@@ -5,7 +5,8 @@ use std::path::Path;
 use dualv_fmi2::conformance::{check_generated_file, compare, start_value_problems};
 use dualv_fmi2::logging::Logger;
 use dualv_fmi2::{xml, Environment, Experiment, Log, Model as FmiModel, ModelFailure};
-use dualv_model::{dynamics, inverse_kinematics, Pose};
+use dualv_model::simulation::{integrate, PlantState};
+use dualv_model::{dynamics, inverse_kinematics, Data, Joints, Pose};
 
 use crate::plant::Plant;
 use crate::variables::{vr, INFO};
@@ -176,6 +177,48 @@ fn one_big_step_agrees_with_many_small_ones() {
     assert_eq!(Plant::substeps(1e-2, 1e-4), 100);
     assert_eq!(Plant::substeps(1.5e-4, 1e-4), 2);
     assert_eq!(Plant::substeps(1e-5, 1e-4), 1);
+}
+
+/// The FMU is the simulated robot of the Rust closed-loop tests: its steps reproduce
+/// `dualv_model::simulation::integrate` bit for bit (3 sub-steps of 100 us per 300 us step,
+/// torques changing every step).
+#[test]
+fn steps_are_the_shared_integrator_bit_for_bit() {
+    let x0 = [0.01, -0.02, 0.05];
+    let mut plant = initialized(x0);
+    let model = plant.mechanism().clone();
+    let mut state = PlantState::at_rest(Pose::from(x0));
+    let mut data = Data::new();
+    let h = 3e-4;
+    for n in 0..200 {
+        let s = (n as f64 * 0.05).sin();
+        let tau = [2.0 * s, -1.0, 0.5 * s, 1.5];
+        set_tau(&mut plant, tau);
+        step(&mut plant, n as f64 * h, h).unwrap();
+        let steps = integrate(&model, &mut data, &mut state, &Joints::from(tau), h, 1e-4).unwrap();
+        assert_eq!(steps, 3);
+        for i in 0..3 {
+            assert_eq!(
+                plant.get_real(vr::X[i]).unwrap().to_bits(),
+                state.pose[i].to_bits()
+            );
+            assert_eq!(
+                plant.get_real(vr::XDOT[i]).unwrap().to_bits(),
+                state.rate[i].to_bits()
+            );
+        }
+        for j in 0..4 {
+            assert_eq!(
+                plant.get_real(vr::Q[j]).unwrap().to_bits(),
+                data.q[j].to_bits()
+            );
+        }
+    }
+    assert!(
+        state.rate.norm() > 1e-3,
+        "the plate moved: {:?}",
+        state.rate
+    );
 }
 
 #[test]
