@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="DualVController"
-  guid="{e5f72462-e7be-4768-cf38-7ecc9108f8e1}"
+  guid="{9acbfead-219b-091e-aab0-99f5f3b593e3}"
   description="Dual-V trajectory generator and controller: closed-shape programs re-timed to C2, joint-space PD with computed feedforward and internal-force projection"
   generationTool="dualv-fmi2 0.1.0"
   variableNamingConvention="structured"
@@ -237,6 +237,10 @@
     <!-- index 39 -->
     <ScalarVariable name="max_joint_error" valueReference="111" description="Joint tracking error that faults the controller" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="parameter_file" valueReference="112" description="Mechanism parameter file of the controller&apos;s model (TOML or JSON, as read by dualv-model, the same form as DualVPlant&apos;s parameter_file); empty for the built-in Dual-V. A relative path is taken from the resources folder. The start values of kp, kd and q are the Dual-V&apos;s" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

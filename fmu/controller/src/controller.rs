@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use dualv_control::{Controller, ControllerConfig, Feedforward, Status, TickOutput, Tracker};
+use dualv_control::{
+    Controller, ControllerConfig, Feedforward, Status, TickOutput, Tracker, TrackerState,
+};
 use dualv_fmi2::{
     CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
     StateReader, StateWriter,
@@ -38,6 +40,8 @@ pub struct Parameters {
     pub period: f64,
     /// Tracking-error fault limit [rad].
     pub max_joint_error: f64,
+    /// Mechanism parameter file, empty for the built-in Dual-V.
+    pub parameter_file: String,
 }
 
 impl Default for Parameters {
@@ -54,6 +58,7 @@ impl Default for Parameters {
             program: String::new(),
             period: 1e-4,
             max_joint_error: 0.1,
+            parameter_file: String::new(),
         }
     }
 }
@@ -66,10 +71,6 @@ struct Running {
     /// The tick due at the current communication point, computed with the current inputs
     /// (direct feedthrough: tau at t_k comes from q at t_k, as on the drive).
     evaluated: Option<Tracker>,
-    /// Measured angles at the start.
-    q_start: Joints,
-    /// The angles of every committed tick, for serialization by replay.
-    history: Vec<[f64; 4]>,
     /// Whether the fault (if any) has been reported.
     fault_logged: bool,
 }
@@ -88,6 +89,12 @@ pub struct ControllerFmu {
 
 fn fail(message: impl Into<String>) -> ModelFailure {
     ModelFailure::error(message)
+}
+
+fn failure_text(f: &ModelFailure) -> String {
+    match f {
+        ModelFailure::Error(m) | ModelFailure::Discard { message: m, .. } => m.clone(),
+    }
 }
 
 impl ControllerFmu {
@@ -168,11 +175,21 @@ impl ControllerFmu {
         Ok(c)
     }
 
-    /// Loads and checks the program, builds and starts the controller from `self.q`.
-    fn start(&mut self, log: Option<&mut Log<'_>>) -> Result<(), ModelFailure> {
-        let model = Model::dual_v();
-        let mut log = log;
-        let program = self.load_program(log.as_deref_mut())?;
+    /// The mechanism named by the `parameter_file` parameter.
+    fn mechanism(&self) -> Result<Model, ModelFailure> {
+        let file = self.params.parameter_file.trim();
+        if file.is_empty() {
+            return Ok(Model::dual_v());
+        }
+        let path = self.resolve(file);
+        Model::load(&path).map_err(|e| fail(format!("parameter_file \"{}\": {e}", path.display())))
+    }
+
+    /// Loads the mechanism and the program, checks the program's feasibility and builds the
+    /// tracker (idle).
+    fn build(&self, log: Option<&mut Log<'_>>) -> Result<Tracker, ModelFailure> {
+        let model = self.mechanism()?;
+        let program = self.load_program(log)?;
         let config = self.config(&model)?;
         let limits = Limits {
             torque: config.torque_limit,
@@ -181,7 +198,13 @@ impl ControllerFmu {
         check(&program, &model, &limits)
             .map_err(|v| fail(format!("program \"{}\" is infeasible: {v}", program.name())))?;
         let controller = Controller::new(model, config).map_err(|e| fail(e.to_string()))?;
-        let mut tracker = Tracker::new(program, controller);
+        Ok(Tracker::new(program, controller))
+    }
+
+    /// Builds the tracker and starts it from `self.q`.
+    fn start(&mut self, log: Option<&mut Log<'_>>) -> Result<(), ModelFailure> {
+        let mut log = log;
+        let mut tracker = self.build(log.as_deref_mut())?;
         tracker
             .start(&self.q)
             .map_err(|f| fail(format!("cannot start: {f}")))?;
@@ -198,8 +221,6 @@ impl ControllerFmu {
         self.running = Some(Running {
             committed: tracker,
             evaluated: None,
-            q_start: self.q,
-            history: Vec::new(),
             fault_logged: false,
         });
         Ok(())
@@ -367,12 +388,20 @@ impl FmiModel for ControllerFmu {
         Ok(())
     }
 
-    fn get_string(&mut self, _r: u32) -> Result<String, ModelFailure> {
-        Ok(self.params.program.clone())
+    fn get_string(&mut self, r: u32) -> Result<String, ModelFailure> {
+        match r {
+            vr::PROGRAM => Ok(self.params.program.clone()),
+            vr::PARAMETER_FILE => Ok(self.params.parameter_file.clone()),
+            _ => Err(fail(format!("no String with value reference {r}"))),
+        }
     }
 
-    fn set_string(&mut self, _r: u32, value: &str) -> Result<(), ModelFailure> {
-        self.params.program = value.to_owned();
+    fn set_string(&mut self, r: u32, value: &str) -> Result<(), ModelFailure> {
+        match r {
+            vr::PROGRAM => self.params.program = value.to_owned(),
+            vr::PARAMETER_FILE => self.params.parameter_file = value.to_owned(),
+            _ => return Err(fail(format!("no String with value reference {r}"))),
+        }
         self.running = None;
         Ok(())
     }
@@ -408,14 +437,12 @@ impl FmiModel for ControllerFmu {
         let mut fault = None;
         if let Some(next) = running.evaluated.take() {
             running.committed = next;
-            running.history.push([q[0], q[1], q[2], q[3]]);
             fault = fault.or(Self::new_fault(running).map(|m| (time, m)));
         }
         // Ticks inside the step see the inputs held (zero-order hold).
         while start_time + running.committed.time() < time + step - slack {
             let t = start_time + running.committed.time();
             let _ = running.committed.tick(&q);
-            running.history.push([q[0], q[1], q[2], q[3]]);
             fault = fault.or(Self::new_fault(running).map(|m| (t, m)));
         }
         self.time = time + step;
@@ -442,6 +469,7 @@ impl FmiModel for ControllerFmu {
         out.i32(p.feedforward);
         out.bool(p.projection);
         out.str(&p.program);
+        out.str(&p.parameter_file);
         out.f64s(self.q.as_slice());
         out.f64(self.start_time);
         out.f64(self.time);
@@ -449,11 +477,7 @@ impl FmiModel for ControllerFmu {
             None => out.bool(false),
             Some(r) => {
                 out.bool(true);
-                out.f64s(r.q_start.as_slice());
-                out.u64(r.history.len() as u64);
-                for q in &r.history {
-                    out.f64s(q);
-                }
+                out.bytes(&r.committed.snapshot().to_bytes());
             }
         }
     }
@@ -475,6 +499,7 @@ impl FmiModel for ControllerFmu {
         p.feedforward = r.i32("feedforward")?;
         p.projection = r.bool("projection")?;
         p.program = r.str("program")?;
+        p.parameter_file = r.str("parameter_file")?;
         let mut q = [0.0; 4];
         r.f64s(&mut q, "q")?;
         self.params = p;
@@ -483,27 +508,31 @@ impl FmiModel for ControllerFmu {
         self.time = r.f64("time")?;
         self.running = None;
         if r.bool("running flag")? {
-            let mut q0 = [0.0; 4];
-            r.f64s(&mut q0, "start angles")?;
-            let n = r.u64("tick count")?;
-            let current_q = self.q;
-            self.q = Joints::from(q0);
-            self.start(None).map_err(|_| CodecError::BadValue {
+            let snapshot =
+                TrackerState::from_bytes(r.bytes(TrackerState::SIZE, "controller snapshot")?)
+                    .map_err(|e| CodecError::Rejected {
+                        what: "controller state",
+                        reason: e.to_string(),
+                    })?;
+            // Parameters and program are rebuilt as at initialization; the snapshot holds the
+            // rest.
+            let mut tracker = self.build(None).map_err(|e| CodecError::Rejected {
                 what: "program or parameters (the controller cannot be rebuilt from them)",
+                reason: failure_text(&e),
             })?;
-            self.q = current_q;
-            let running = self
-                .running
-                .as_mut()
-                .ok_or(CodecError::BadValue { what: "controller" })?;
-            for _ in 0..n {
-                let mut qk = [0.0; 4];
-                r.f64s(&mut qk, "tick angles")?;
-                let _ = running.committed.tick(&Joints::from(qk));
-                running.history.push(qk);
-            }
-            // A fault in the replayed ticks was reported when it happened.
-            running.fault_logged = matches!(running.committed.status(), Status::Faulted(_));
+            tracker
+                .restore(&snapshot)
+                .map_err(|e| CodecError::Rejected {
+                    what: "controller snapshot",
+                    reason: e.to_string(),
+                })?;
+            // A fault before the snapshot was reported when it happened.
+            let fault_logged = matches!(tracker.status(), Status::Faulted(_));
+            self.running = Some(Running {
+                committed: tracker,
+                evaluated: None,
+                fault_logged,
+            });
         }
         Ok(())
     }

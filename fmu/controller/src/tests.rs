@@ -52,8 +52,16 @@ fn start_values_are_the_libraries_defaults() {
     let config = dualv_control::ControllerConfig::for_model(&model).unwrap();
     // The gains are computed from the model's mass matrix: equal up to the rounding of
     // that computation (a reordering of its sums moves the last bit).
-    assert!((config.kp[0] - DEFAULT_KP).abs() < 1e-12 * DEFAULT_KP, "{}", config.kp[0]);
-    assert!((config.kd[0] - DEFAULT_KD).abs() < 1e-12 * DEFAULT_KD, "{}", config.kd[0]);
+    assert!(
+        (config.kp[0] - DEFAULT_KP).abs() < 1e-12 * DEFAULT_KP,
+        "{}",
+        config.kp[0]
+    );
+    assert!(
+        (config.kd[0] - DEFAULT_KD).abs() < 1e-12 * DEFAULT_KD,
+        "{}",
+        config.kd[0]
+    );
     assert_eq!(config.velocity_cutoff, 400.0);
     assert_eq!(config.max_joint_error, 0.1);
     assert_eq!(config.torque_limit, 127.0);

@@ -53,6 +53,8 @@ pub mod vr {
     pub const PERIOD: u32 = 110;
     /// Tracking-error fault limit [rad].
     pub const MAX_JOINT_ERROR: u32 = 111;
+    /// Parameter file of the mechanism (String).
+    pub const PARAMETER_FILE: u32 = 112;
 }
 
 /// Default kp [N m/rad]: dualv-control's gains for a 20 Hz critically damped slowest mode.
@@ -177,6 +179,7 @@ const VARIABLES: &[Variable] = &[
     var("program", vr::PROGRAM, VarType::String, Parameter, None, "Trajectory program: empty for the reference experiment (resources/reference.toml); else a path to a TOML or JSON program (relative paths from the resources folder) or the program text itself", Start::String("")),
     var("period", vr::PERIOD, Real, Parameter, Some("s"), "Control period: one tick at every multiple of it; doStep runs the ticks that fall in its interval", Start::Real(1e-4)),
     var("max_joint_error", vr::MAX_JOINT_ERROR, Real, Parameter, Some("rad"), "Joint tracking error that faults the controller", Start::Real(0.1)),
+    var("parameter_file", vr::PARAMETER_FILE, VarType::String, Parameter, None, "Mechanism parameter file of the controller's model (TOML or JSON, as read by dualv-model, the same form as DualVPlant's parameter_file); empty for the built-in Dual-V. A relative path is taken from the resources folder. The start values of kp, kd and q are the Dual-V's", Start::String("")),
 ];
 
 const UNITS: &[Unit] = &[
@@ -323,9 +326,9 @@ pub static INFO: ModelInfo = ModelInfo {
 
 The controller is sampled: it ticks at every multiple of period (default 100 us, 10 kHz) from the start time. The tick due at a communication point t uses the measured angles q set at t, so tau, X_est, tau_internal and fault depend directly on q (no computation delay, as the verification of the control crate assumes): a master sets q, reads tau, then steps. doStep(t, h) commits that tick and runs the ticks inside (t, t + h) with q held.
 
-At fmi2ExitInitializationMode the program is loaded (program empty: the reference experiment in resources/reference.toml), checked for feasibility against the model (reach, singularity margins, joint speeds, torques) and the controller is started from the measured angles, which must be within 0.01 rad of the program's first pose. A program that cannot be loaded, is infeasible or does not start at the measured pose makes fmi2ExitInitializationMode return fmi2Error with the reason in the log. A fault during the run (tracking error above max_joint_error, non-finite measured angle, failed forward kinematics) latches: fault becomes true, the torque is zero, doStep returns fmi2Warning once and the reason is logged; fmi2Reset clears it.
+At fmi2ExitInitializationMode the program is loaded (program empty: the reference experiment in resources/reference.toml), checked for feasibility against the model (reach, singularity margins, joint speeds, torques) and the controller is started from the measured angles, which must be within 0.01 rad of the program's first pose. A parameter_file or program that cannot be loaded, a program that is infeasible or does not start at the measured pose makes fmi2ExitInitializationMode return fmi2Error with the reason in the log. A fault during the run (tracking error above max_joint_error, non-finite measured angle, failed forward kinematics) latches: fault becomes true, the torque is zero, doStep returns fmi2Warning once and the reason is logged; fmi2Reset clears it.
 
-FMU states can be saved, restored, serialized and deserialized. The serialized form holds the parameters and the measured angles of every tick since the start, and deserialization replays them: exact to the bit, but its size grows by 32 bytes per tick (about 4.6 MB for the 14.5 s reference experiment).",
+FMU states can be saved, restored, serialized and deserialized. The serialized form holds the parameters and a fixed-size snapshot of the controller (filter histories, the last pose of forward kinematics and its step, the status with the fault, the last outputs, the next tick index), so its size does not depend on the length of the run (about 1 kB with the default parameters; the program and parameter_file texts are stored as given); deserialization rebuilds the model, the program and the controller from the parameters and puts the snapshot back, so the following ticks are exact to the bit. A snapshot that is corrupt or holds invalid values (checksum, non-finite values, unknown codes) is refused with fmi2Error and the reason in the log.",
     units: UNITS,
     enumerations: ENUMERATIONS,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 14.5, step_size: 1e-4 },

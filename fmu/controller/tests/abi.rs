@@ -200,3 +200,47 @@ fn state_round_trip_and_serialization_reproduce_the_outputs_bit_for_bit() {
     assert_eq!(drive(&other, 12_000, 13_000), first);
     assert_eq!(c.free_state(&mut state), OK);
 }
+
+/// The serialized state does not grow with the run (follow-up of issue 5: it used to hold
+/// every tick's angles), and a corrupt controller snapshot inside a well-sealed state is
+/// refused with the reason.
+#[test]
+fn serialized_state_has_a_fixed_size_and_a_corrupt_snapshot_is_refused() {
+    let bin = Binary::load(&cdylib_path("dualv_controller_fmu")).unwrap();
+    let c = controller(&bin);
+    assert_eq!(init(&c), OK);
+    let mut sizes = Vec::new();
+    let mut t = 0.0;
+    for ticks in [10, 1_000, 10_000] {
+        while t < ticks as f64 * 1e-4 - 1e-9 {
+            assert_eq!(c.step(t, 1e-4), OK);
+            t += 1e-4;
+        }
+        let mut state: fmi2FMUstate = null_mut();
+        assert_eq!(c.get_state(&mut state), OK);
+        let (st, bytes) = c.serialize(state);
+        assert_eq!(st, OK);
+        assert_eq!(c.free_state(&mut state), OK);
+        sizes.push(bytes.len());
+        if ticks == 10_000 {
+            // The controller snapshot is the last part of the model's state, before the
+            // glue's 8-byte checksum: change one of its bytes and reseal the glue's checksum.
+            let mut bad = bytes.clone();
+            let n = bad.len();
+            bad[n - 8 - 100] ^= 0x01;
+            let sum = dualv_fmi2::codec::fnv1a(&bad[..n - 8], 0);
+            bad[n - 8..].copy_from_slice(&sum.to_le_bytes());
+            let other = controller(&bin);
+            let mut restored: fmi2FMUstate = null_mut();
+            assert_eq!(other.deserialize(&bad, &mut restored), ERROR);
+            let message = other.last_message();
+            assert!(
+                message.contains("controller state") && message.contains("checksum"),
+                "{message}"
+            );
+        }
+    }
+    println!("serialized controller state: {sizes:?} bytes after 10, 1000, 10000 ticks");
+    assert!(sizes.iter().all(|s| *s == sizes[0]), "{sizes:?}");
+    assert!(sizes[0] < 1024, "{sizes:?}");
+}

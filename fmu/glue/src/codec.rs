@@ -29,6 +29,13 @@ pub enum CodecError {
         /// Which.
         what: &'static str,
     },
+    /// The model refused a part of the state, for the reason given.
+    Rejected {
+        /// Which part.
+        what: &'static str,
+        /// Why.
+        reason: String,
+    },
 }
 
 impl fmt::Display for CodecError {
@@ -47,6 +54,9 @@ impl fmt::Display for CodecError {
             ),
             CodecError::Checksum => write!(f, "serialized state is corrupt (checksum differs)"),
             CodecError::BadValue { what } => write!(f, "serialized state has an invalid {what}"),
+            CodecError::Rejected { what, reason } => {
+                write!(f, "serialized state has an invalid {what}: {reason}")
+            }
         }
     }
 }
@@ -89,6 +99,10 @@ impl StateWriter {
     /// Writes a u8.
     pub fn u8(&mut self, v: u8) {
         self.bytes.push(v);
+    }
+    /// Writes raw bytes (the reader must know how many).
+    pub fn bytes(&mut self, v: &[u8]) {
+        self.bytes.extend_from_slice(v);
     }
     /// Writes a length-prefixed string.
     pub fn str(&mut self, v: &str) {
@@ -167,6 +181,10 @@ impl<'a> StateReader<'a> {
     pub fn u8(&mut self, what: &'static str) -> Result<u8, CodecError> {
         Ok(self.take(1, what)?[0])
     }
+    /// Reads `n` raw bytes.
+    pub fn bytes(&mut self, n: usize, what: &'static str) -> Result<&'a [u8], CodecError> {
+        self.take(n, what)
+    }
     /// Reads a length-prefixed UTF-8 string.
     pub fn str(&mut self, what: &'static str) -> Result<String, CodecError> {
         let len = self.u64(what)?;
@@ -210,6 +228,7 @@ mod tests {
         w.i32(-7);
         w.bool(true);
         w.str("kp=1 %s");
+        w.bytes(&[9, 8, 7]);
         let bytes = w.into_bytes();
         let mut r = StateReader::new(&bytes);
         assert_eq!(r.f64("a").unwrap().to_bits(), (0.1f64 + 0.2).to_bits());
@@ -218,6 +237,7 @@ mod tests {
         assert_eq!(r.i32("d").unwrap(), -7);
         assert!(r.bool("e").unwrap());
         assert_eq!(r.str("f").unwrap(), "kp=1 %s");
+        assert_eq!(r.bytes(3, "g").unwrap(), &[9, 8, 7]);
         r.finish().unwrap();
 
         let mut r = StateReader::new(&bytes[..5]);
