@@ -244,3 +244,52 @@ fn serialized_state_has_a_fixed_size_and_a_corrupt_snapshot_is_refused() {
     assert!(sizes.iter().all(|s| *s == sizes[0]), "{sizes:?}");
     assert!(sizes[0] < 1024, "{sizes:?}");
 }
+
+/// The controller's model comes from parameter_file when it is set: the Dual-V's own file
+/// gives the built-in model's torques bit for bit, a heavier plate changes the feedforward,
+/// and a missing file fails initialization with its name.
+#[test]
+fn parameter_file_sets_the_controllers_model() {
+    const PARAMETER_FILE: u32 = 112;
+    let bin = Binary::load(&cdylib_path("dualv_controller_fmu")).unwrap();
+    let torques = |file: Option<&str>| -> Vec<u64> {
+        let c = controller(&bin);
+        if let Some(f) = file {
+            assert_eq!(c.set_string(&[PARAMETER_FILE], &[f]), OK);
+        }
+        assert_eq!(init(&c), OK, "{}", c.last_message());
+        let (st, got) = c.get_string(&[PARAMETER_FILE]);
+        assert_eq!((st, got), (OK, vec![file.unwrap_or("").to_string()]));
+        let mut bits = Vec::new();
+        // Rest, then the move to the circle: the feedforward depends on the masses.
+        for n in 0..12_000 {
+            let (_, tau) = c.get_real(&TAU);
+            bits.extend(tau.iter().map(|v| v.to_bits()));
+            assert_eq!(c.step(n as f64 * 1e-4, 1e-4), OK);
+        }
+        bits
+    };
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../core/model/params/dual_v.toml");
+    let built_in = torques(None);
+    assert_eq!(torques(Some(shipped.to_str().unwrap())), built_in);
+
+    let text = std::fs::read_to_string(&shipped).unwrap();
+    assert!(text.contains("mass = 0.899 "));
+    let heavy = std::env::temp_dir().join(format!("dualv_heavy_plate_{}.toml", std::process::id()));
+    std::fs::write(&heavy, text.replacen("mass = 0.899 ", "mass = 1.899 ", 1)).unwrap();
+    let heavier = torques(Some(heavy.to_str().unwrap()));
+    let _ = std::fs::remove_file(&heavy);
+    assert_ne!(heavier, built_in);
+
+    let c = controller(&bin);
+    assert_eq!(
+        c.set_string(&[PARAMETER_FILE], &["/nonexistent/robot.toml"]),
+        OK
+    );
+    assert_eq!(init(&c), ERROR);
+    let message = c.last_message();
+    assert!(
+        message.contains("parameter_file") && message.contains("/nonexistent/robot.toml"),
+        "{message}"
+    );
+}
