@@ -67,6 +67,8 @@ pub struct Data {
     pub qdot: Joints,
     /// Jmdot Xdot [rad/s^2], so that qddot = Jm Xddot + Jmdot Xdot.
     pub jmdot_xdot: Joints,
+    /// True after a successful update, false when new or after a failed one.
+    pub(crate) valid: bool,
 }
 
 impl Default for Data {
@@ -86,7 +88,13 @@ impl Data {
             q: Joints::zeros(),
             qdot: Joints::zeros(),
             jmdot_xdot: Joints::zeros(),
+            valid: false,
         }
+    }
+
+    /// True if the last update succeeded and was at pose `x` and rate `xdot` exactly.
+    pub fn holds(&self, x: &Pose, xdot: &Pose) -> bool {
+        self.valid && self.pose == *x && self.rate == *xdot
     }
 
     /// Joint accelerations for a plate acceleration Xddot [rad/s^2]:

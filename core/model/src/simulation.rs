@@ -33,7 +33,12 @@ impl PlantState {
 }
 
 /// One RK4 step of length `h` [s] under constant joint torque `tau` [N m]. `data` is
-/// scratch space; on success it holds the kinematics at the returned state.
+/// scratch space, last updated with this `model` (or new); on success it holds the
+/// kinematics, angles included, at the returned state.
+///
+/// When `data` already holds `state` (as after the previous step), the first stage reuses it;
+/// the inner stages skip the joint angles ([`Data::update_motion`]), which only the final
+/// state needs.
 pub fn rk4_step(
     model: &Model,
     data: &mut Data,
@@ -41,26 +46,30 @@ pub fn rk4_step(
     tau: &Joints,
     h: f64,
 ) -> Result<PlantState, Error> {
-    let mut derivative = |s: &PlantState| -> Result<(Pose, Pose), Error> {
-        data.update(model, &s.pose, &s.rate)?;
+    let mut derivative = |s: &PlantState, data: &mut Data| -> Result<(Pose, Pose), Error> {
+        data.update_motion(model, &s.pose, &s.rate)?;
         Ok((s.rate, forward_dynamics(model, data, tau)?))
     };
-    let (k1x, k1v) = derivative(state)?;
+    let (k1x, k1v) = if data.holds(&state.pose, &state.rate) {
+        (state.rate, forward_dynamics(model, data, tau)?)
+    } else {
+        derivative(state, data)?
+    };
     let s2 = PlantState {
         pose: state.pose + k1x * (h / 2.0),
         rate: state.rate + k1v * (h / 2.0),
     };
-    let (k2x, k2v) = derivative(&s2)?;
+    let (k2x, k2v) = derivative(&s2, data)?;
     let s3 = PlantState {
         pose: state.pose + k2x * (h / 2.0),
         rate: state.rate + k2v * (h / 2.0),
     };
-    let (k3x, k3v) = derivative(&s3)?;
+    let (k3x, k3v) = derivative(&s3, data)?;
     let s4 = PlantState {
         pose: state.pose + k3x * h,
         rate: state.rate + k3v * h,
     };
-    let (k4x, k4v) = derivative(&s4)?;
+    let (k4x, k4v) = derivative(&s4, data)?;
     let next = PlantState {
         pose: state.pose + (k1x + k2x * 2.0 + k3x * 2.0 + k4x) * (h / 6.0),
         rate: state.rate + (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (h / 6.0),

@@ -94,6 +94,8 @@ impl Data {
         x: &Pose,
         xdot: &Pose,
     ) -> Result<(), Error> {
+        // Invalid until this update has finished.
+        self.valid = false;
         if !x.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFinite { what: "pose X" });
         }
@@ -171,6 +173,7 @@ impl Data {
         }
         self.pose = *x;
         self.rate = *xdot;
+        self.valid = true;
         Ok(())
     }
 }
