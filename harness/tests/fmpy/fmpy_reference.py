@@ -8,6 +8,7 @@
       q(t_n), get tau(t_n), set it into the plant, step both; t_n = n h. Prints the wall
       time so the harness' speed can be quoted beside it.
 """
+import shutil
 import sys
 import time
 
@@ -41,12 +42,12 @@ def slave(path, name):
             for t in md.typeDefinitions:
                 if t.name == v.declaredType.name:
                     items[v.name] = {i.name: int(i.value) for i in t.items}
-    return fmu, vrs, items
+    return fmu, vrs, items, unzipped
 
 
 def loop(controller_path, plant_path, stop, step, out, timing):
-    c, cv, citems = slave(controller_path, "controller")
-    p, pv, _ = slave(plant_path, "plant")
+    c, cv, citems, c_dir = slave(controller_path, "controller")
+    p, pv, _, p_dir = slave(plant_path, "plant")
     q = [pv["q[%d]" % i] for i in range(1, 5)]
     tau_c = [cv["tau[%d]" % i] for i in range(1, 5)]
     q_c = [cv["q[%d]" % i] for i in range(1, 5)]
@@ -82,6 +83,8 @@ def loop(controller_path, plant_path, stop, step, out, timing):
         fmu.terminate()
         fmu.freeInstance()
     wall = time.perf_counter() - t_start
+    for d in (c_dir, p_dir):
+        shutil.rmtree(d, ignore_errors=True)
     print("fmpy closed loop: %d steps in %.3f s wall time: real-time factor %.2f" % (n_steps, wall, stop / wall))
     names = ["time", "controller.X_d[1]", "controller.X_d[2]", "controller.tau[1]", "controller.tau[2]",
              "controller.tau[3]", "controller.tau[4]", "controller.tau_internal", "plant.X[1]", "plant.X[2]"]
