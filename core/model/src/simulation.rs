@@ -46,7 +46,7 @@ pub fn rk4_step(
     tau: &Joints,
     h: f64,
 ) -> Result<PlantState, Error> {
-    let mut derivative = |s: &PlantState, data: &mut Data| -> Result<(Pose, Pose), Error> {
+    let derivative = |s: &PlantState, data: &mut Data| -> Result<(Pose, Pose), Error> {
         data.update_motion(model, &s.pose, &s.rate)?;
         Ok((s.rate, forward_dynamics(model, data, tau)?))
     };
