@@ -1,7 +1,8 @@
 //! The shipped Dual-V closed-loop system against the project's model descriptions (the
 //! controller's at the repository root, the plant's in fmu/plant): every connector,
 //! connection, unit and parameter must resolve. Runs without binaries: it checks the
-//! description, not the dynamics (tests/dualv_closed_loop.rs runs the built FMUs).
+//! description, not the dynamics (verification/tests/fmi_closed_loop.rs and
+//! tests/interop/test_harness_vs_fmpy.py run the built FMUs).
 use std::path::{Path, PathBuf};
 
 use dualv_harness::order::gauss_seidel_order;
