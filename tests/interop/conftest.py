@@ -32,3 +32,29 @@ def controller_fmu(fmu_dir):
 @pytest.fixture(scope="session")
 def plant_fmu(fmu_dir):
     return str(fmu_dir / "DualVPlant.fmu")
+
+
+# fmpy 0.3.32 routes every FMU's logger through one C proxy with a single static target
+# (fmpy/logging/logging.c, addLoggerProxy). simulate_fmu(logger=...) re-points that target at
+# a ctypes thunk which is freed when the call returns; the next FMU that logs through fmpy's
+# default callbacks then jumps into freed memory (a SIGFPE/SIGSEGV in logMessage). After
+# every test, point the proxy back at fmpy's own printer, kept alive here.
+_printer = {}
+
+
+@pytest.fixture(autouse=True)
+def restore_fmpy_logger_proxy():
+    yield
+    from ctypes import byref
+
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+    from fmpy.logging import addLoggerProxy
+
+    if not _printer:
+        # Both kept alive for the session: the thunk is what the proxy will call.
+        _printer["thunk"] = fmi2CallbackLoggerTYPE(printLogMessage)
+        _printer["callbacks"] = fmi2CallbackFunctions()
+    callbacks = _printer["callbacks"]
+    # addLoggerProxy re-targets the proxy only if the struct does not hold the proxy already.
+    callbacks.logger = _printer["thunk"]
+    addLoggerProxy(byref(callbacks))

@@ -3,13 +3,13 @@
 use std::path::{Path, PathBuf};
 
 use dualv_control::{
-    Controller, ControllerConfig, Feedforward, Status, TickOutput, Tracker, TrackerState,
+    Controller, ControllerConfig, Feedforward, Reference, Status, TickOutput, Tracker, TrackerState,
 };
 use dualv_fmi2::{
     CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
     StateReader, StateWriter,
 };
-use dualv_model::{Joints, Model};
+use dualv_model::{Data, Joints, Model};
 use dualv_trajectory::feasibility::{check, Limits};
 use dualv_trajectory::{Program, ProgramSpec, Timing};
 
@@ -63,14 +63,22 @@ impl Default for Parameters {
     }
 }
 
+/// q_d and the reference of the tick due now.
+type ReferenceOutputs = (Joints, Reference);
+
 /// The running part, built at initialization.
 #[derive(Clone, Debug)]
 struct Running {
-    /// The tracker after the last committed tick.
+    /// The tracker. Between steps it has run the committed ticks, plus (when
+    /// `before_evaluation` is set) the tick due at the current communication point,
+    /// evaluated with the current inputs (direct feedthrough: tau at t_k comes from q at t_k,
+    /// as on the drive).
     committed: Tracker,
-    /// The tick due at the current communication point, computed with the current inputs
-    /// (direct feedthrough: tau at t_k comes from q at t_k, as on the drive).
-    evaluated: Option<Tracker>,
+    /// The tracker's state before that evaluated tick, to undo it when q is set again before
+    /// the step; `doStep` keeps the tick. A fixed-size copy: evaluating allocates nothing.
+    before_evaluation: Option<TrackerState>,
+    /// Workspace for q_d when the reference outputs are read before the tick is evaluated.
+    reference_data: Data,
     /// Whether the fault (if any) has been reported.
     fault_logged: bool,
 }
@@ -220,7 +228,8 @@ impl ControllerFmu {
         }
         self.running = Some(Running {
             committed: tracker,
-            evaluated: None,
+            before_evaluation: None,
+            reference_data: Data::new(),
             fault_logged: false,
         });
         Ok(())
@@ -230,25 +239,77 @@ impl ControllerFmu {
         1e-9 * period
     }
 
-    /// The tracker whose last tick gives the outputs at the current time: the tick due now
-    /// is computed (once) with the current inputs.
-    fn current(&mut self) -> Result<&Tracker, ModelFailure> {
+    /// Whether the tick at the tracker's next tick time is due at the current point.
+    fn due(&self, running: &Running) -> bool {
+        let period = running.committed.controller().config().period;
+        self.start_time + running.committed.time() <= self.time + Self::slack(period)
+    }
+
+    /// The running part, started with the current values if outputs are asked for in
+    /// initialization mode.
+    fn running(&mut self) -> Result<&mut Running, ModelFailure> {
         if self.running.is_none() {
-            // Outputs asked for in initialization mode: start with the current values.
             self.start(None)?;
         }
+        self.running.as_mut().ok_or_else(Self::not_ready)
+    }
+
+    /// The tracker whose last tick gives the outputs at the current time: the tick due now
+    /// is evaluated (once per setting of q) with the current inputs.
+    fn current(&mut self) -> Result<&Tracker, ModelFailure> {
         let q = self.q;
-        let (start_time, time) = (self.start_time, self.time);
+        self.running()?;
+        let due = self.running.as_ref().is_some_and(|r| self.due(r));
         let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
-        let period = running.committed.controller().config().period;
-        let due = start_time + running.committed.time() <= time + Self::slack(period);
-        if due && running.evaluated.is_none() {
-            let mut next = running.committed.clone();
+        if due && running.before_evaluation.is_none() {
+            running.before_evaluation = Some(running.committed.snapshot());
             // A fault latches in the tracker; it is reported when the tick is committed.
-            let _ = next.tick(&q);
-            running.evaluated = Some(next);
+            let _ = running.committed.tick(&q);
         }
-        Ok(running.evaluated.as_ref().unwrap_or(&running.committed))
+        Ok(&running.committed)
+    }
+
+    /// Undoes the evaluated tick (the inputs it used have changed).
+    fn discard_evaluation(&mut self) -> Result<(), ModelFailure> {
+        if let Some(running) = self.running.as_mut() {
+            if let Some(before) = running.before_evaluation.take() {
+                running
+                    .committed
+                    .restore(&before)
+                    .map_err(|e| fail(format!("cannot undo the evaluated tick: {e}")))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The outputs that depend only on time (q_d, X_d and derivatives, lambda, segment),
+    /// without evaluating the tick when it has not been: a master may read them before it
+    /// sets q, and that must not cost (or commit) a controller tick.
+    fn reference(&mut self) -> Result<(ReferenceOutputs, usize, f64), ModelFailure> {
+        self.running()?;
+        let due = self.running.as_ref().is_some_and(|r| self.due(r));
+        let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
+        if running.before_evaluation.is_some() || !due {
+            let o = running.committed.controller().output();
+            let s = running.committed.sample();
+            return Ok(((o.q_desired, o.reference), s.segment, s.lambda));
+        }
+        let tracker = &running.committed;
+        let sample = tracker.program().sample(tracker.time());
+        let reference = Reference::from(&sample);
+        running
+            .reference_data
+            .update(
+                tracker.controller().model(),
+                &reference.pose,
+                &reference.velocity,
+            )
+            .map_err(|e| fail(format!("desired pose at t = {:?} s: {e}", sample.time)))?;
+        Ok((
+            (running.reference_data.q, reference),
+            sample.segment,
+            sample.lambda,
+        ))
     }
 
     fn output(&mut self) -> Result<(TickOutput, usize, f64, bool), ModelFailure> {
@@ -308,17 +369,22 @@ impl FmiModel for ControllerFmu {
         if let Some(v) = param {
             return Ok(v);
         }
-        let (o, _, lambda, _) = self.output()?;
         let i = |base: u32| (r - base) as usize;
+        if matches!(r, 21..=24 | 31..=33 | 41..=43 | 51..=53 | vr::LAMBDA) {
+            let ((q_d, reference), _, lambda) = self.reference()?;
+            return Ok(match r {
+                21..=24 => q_d[i(21)],
+                31..=33 => reference.pose[i(31)],
+                41..=43 => reference.velocity[i(41)],
+                51..=53 => reference.acceleration[i(51)],
+                _ => lambda,
+            });
+        }
+        let (o, _, _, _) = self.output()?;
         Ok(match r {
             11..=14 => o.torque[i(11)],
-            21..=24 => o.q_desired[i(21)],
-            31..=33 => o.reference.pose[i(31)],
-            41..=43 => o.reference.velocity[i(41)],
-            51..=53 => o.reference.acceleration[i(51)],
             61..=63 => o.pose_estimate[i(61)],
             vr::TAU_INTERNAL => o.internal_before,
-            vr::LAMBDA => lambda,
             _ => return Err(fail(format!("no Real with value reference {r}"))),
         })
     }
@@ -327,10 +393,7 @@ impl FmiModel for ControllerFmu {
         if (1..=4).contains(&r) {
             // A non-finite measurement is the controller's to handle: it faults at the tick.
             self.q[(r - 1) as usize] = value;
-            if let Some(running) = self.running.as_mut() {
-                running.evaluated = None;
-            }
-            return Ok(());
+            return self.discard_evaluation();
         }
         if !value.is_finite() {
             let name = INFO.variable(r).map_or("?", |v| v.name);
@@ -357,7 +420,7 @@ impl FmiModel for ControllerFmu {
         match r {
             vr::TIMING => Ok(self.params.timing),
             vr::FEEDFORWARD => Ok(self.params.feedforward),
-            vr::SEGMENT => Ok(self.output()?.1 as i32 + 1),
+            vr::SEGMENT => Ok(self.reference()?.1 as i32 + 1),
             _ => Err(fail(format!("no Integer with value reference {r}"))),
         }
     }
@@ -435,8 +498,8 @@ impl FmiModel for ControllerFmu {
         let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
         let slack = Self::slack(running.committed.controller().config().period);
         let mut fault = None;
-        if let Some(next) = running.evaluated.take() {
-            running.committed = next;
+        if running.before_evaluation.take().is_some() {
+            // The evaluated tick stands.
             fault = fault.or(Self::new_fault(running).map(|m| (time, m)));
         }
         // Ticks inside the step see the inputs held (zero-order hold).
@@ -477,7 +540,11 @@ impl FmiModel for ControllerFmu {
             None => out.bool(false),
             Some(r) => {
                 out.bool(true);
-                out.bytes(&r.committed.snapshot().to_bytes());
+                // Without the evaluated tick, which is recomputed from the saved q.
+                let state = r
+                    .before_evaluation
+                    .unwrap_or_else(|| r.committed.snapshot());
+                out.bytes(&state.to_bytes());
             }
         }
     }
@@ -530,7 +597,8 @@ impl FmiModel for ControllerFmu {
             let fault_logged = matches!(tracker.status(), Status::Faulted(_));
             self.running = Some(Running {
                 committed: tracker,
-                evaluated: None,
+                before_evaluation: None,
+                reference_data: Data::new(),
                 fault_logged,
             });
         }
