@@ -145,12 +145,9 @@ pub fn forward_kinematics(
     // Row i of the constraint Jacobian is u(phi_i)^T [I2 | E r_i]; Jm divides it by
     // L1 sin(phi_i - q_i) = L1 u(q_i) x u(phi_i).
     let mut jm = InverseJacobian::zeros();
-    for i in 0..NUM_CHAINS {
+    for (i, (chain, transmission)) in model.chains.iter().zip(transmissions).enumerate() {
         let row = constraint_jacobian.row(i);
-        jm.set_row(
-            i,
-            &(row / (model.chains[i].crank.length * transmissions[i])),
-        );
+        jm.set_row(i, &(row / (chain.crank.length * transmission)));
     }
     x.z = wrap_angle(x.z);
     Ok(FkSolution {
