@@ -79,6 +79,9 @@ struct Running {
     before_evaluation: Option<TrackerState>,
     /// Workspace for q_d when the reference outputs are read before the tick is evaluated.
     reference_data: Data,
+    /// Those reference outputs, with the tick index they belong to: a master reads them
+    /// one value reference at a time.
+    reference_cache: Option<(u64, ReferenceOutputs, usize, f64)>,
     /// Whether the fault (if any) has been reported.
     fault_logged: bool,
 }
@@ -230,6 +233,7 @@ impl ControllerFmu {
             committed: tracker,
             before_evaluation: None,
             reference_data: Data::new(),
+            reference_cache: None,
             fault_logged: false,
         });
         Ok(())
@@ -295,6 +299,12 @@ impl ControllerFmu {
             return Ok(((o.q_desired, o.reference), s.segment, s.lambda));
         }
         let tracker = &running.committed;
+        let tick = tracker.tick_index();
+        if let Some((cached_tick, outputs, segment, lambda)) = running.reference_cache {
+            if cached_tick == tick {
+                return Ok((outputs, segment, lambda));
+            }
+        }
         let sample = tracker.program().sample(tracker.time());
         let reference = Reference::from(&sample);
         running
@@ -305,11 +315,9 @@ impl ControllerFmu {
                 &reference.velocity,
             )
             .map_err(|e| fail(format!("desired pose at t = {:?} s: {e}", sample.time)))?;
-        Ok((
-            (running.reference_data.q, reference),
-            sample.segment,
-            sample.lambda,
-        ))
+        let outputs = (running.reference_data.q, reference);
+        running.reference_cache = Some((tick, outputs, sample.segment, sample.lambda));
+        Ok((outputs, sample.segment, sample.lambda))
     }
 
     fn output(&mut self) -> Result<(TickOutput, usize, f64, bool), ModelFailure> {
@@ -599,6 +607,7 @@ impl FmiModel for ControllerFmu {
                 committed: tracker,
                 before_evaluation: None,
                 reference_data: Data::new(),
+                reference_cache: None,
                 fault_logged,
             });
         }

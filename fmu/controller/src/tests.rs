@@ -77,3 +77,8 @@ fn start_values_are_the_libraries_defaults() {
     let spec = dualv_trajectory::ProgramSpec::from_toml_str(&shipped).unwrap();
     assert_eq!(spec, dualv_trajectory::ProgramSpec::reference());
 }
+
+#[test]
+fn variable_table_is_in_value_reference_order() {
+    assert_eq!(INFO.table_problems(), Vec::<String>::new());
+}

@@ -279,9 +279,31 @@ pub struct ModelInfo {
 }
 
 impl ModelInfo {
-    /// The row with value reference `vr`.
+    /// The row with value reference `vr`: a binary search, since every Get and Set looks
+    /// up each of its value references (the table is in ascending order, see
+    /// [`ModelInfo::table_problems`]).
     pub fn variable(&self, vr: u32) -> Option<&'static Variable> {
-        self.variables.iter().find(|v| v.vr == vr)
+        let variables: &'static [Variable] = self.variables;
+        variables
+            .binary_search_by_key(&vr, |v| v.vr)
+            .ok()
+            .map(|i| &variables[i])
+    }
+
+    /// What is wrong with the table itself: value references must be strictly ascending (no
+    /// duplicates, and the lookup relies on the order). Empty when the table is usable; each
+    /// FMU's tests assert it.
+    pub fn table_problems(&self) -> Vec<String> {
+        self.variables
+            .windows(2)
+            .filter(|w| w[0].vr >= w[1].vr)
+            .map(|w| {
+                format!(
+                    "value references out of order: {} ({}) before {} ({})",
+                    w[0].name, w[0].vr, w[1].name, w[1].vr
+                )
+            })
+            .collect()
     }
 
     /// The row named `name`.

@@ -491,3 +491,21 @@ fn xml_is_well_formed_and_the_guid_tracks_the_interface() {
     assert_ne!(changed.guid(), INFO.guid());
     let _ = Status::Ok;
 }
+
+#[test]
+fn lookup_finds_every_row_and_refuses_an_out_of_order_table() {
+    assert!(common::INFO.table_problems().is_empty());
+    for v in common::INFO.variables {
+        assert_eq!(common::INFO.variable(v.vr).map(|f| f.name), Some(v.name));
+    }
+    assert!(common::INFO.variable(8).is_none());
+    let mut rows = common::INFO.variables.to_vec();
+    rows.swap(0, 1);
+    let swapped = dualv_fmi2::ModelInfo {
+        variables: Box::leak(rows.into_boxed_slice()),
+        ..common::INFO
+    };
+    let problems = swapped.table_problems();
+    assert_eq!(problems.len(), 1, "{problems:?}");
+    assert!(problems[0].contains("out of order"), "{problems:?}");
+}

@@ -8,7 +8,7 @@ use dualv_fmi2::{
     StateReader, StateWriter,
 };
 use dualv_model::simulation::{rk4_step, PlantState};
-use dualv_model::{singularity_margins, Data, Error as ModelError, Joints, Model, Pose};
+use dualv_model::{Data, Error as ModelError, Joints, Model, Pose};
 
 use crate::variables::{
     vr, DEFAULT_COULOMB_SMOOTHING, DEFAULT_MAX_STEP, DEFAULT_SINGULARITY_MARGIN, INFO,
@@ -121,7 +121,7 @@ impl Plant {
         data.update(&model, &x, &Pose::zeros()).map_err(|e| {
             ModelFailure::error(format!("X0 is not a usable initial pose: {}", describe(&e)))
         })?;
-        self.check_margin(&model, &data)
+        self.check_margin(&data)
             .map_err(|m| ModelFailure::error(format!("X0 is not a usable initial pose: {m}")))?;
         self.model = model;
         self.state = PlantState::at_rest(x);
@@ -130,10 +130,12 @@ impl Plant {
         Ok(())
     }
 
-    fn check_margin(&self, model: &Model, data: &Data) -> Result<(), String> {
-        let margins = singularity_margins(model, data);
-        for (i, t) in margins.transmission.iter().enumerate() {
-            if *t < self.params.singularity_margin {
+    fn check_margin(&self, data: &Data) -> Result<(), String> {
+        // Only the transmissions are checked: the full margins (with the singular values of
+        // Jm) would cost an eigen-decomposition per step.
+        for (i, chain) in data.chains.iter().enumerate() {
+            let t = chain.transmission.abs();
+            if t < self.params.singularity_margin {
                 return Err(format!(
                     "chain {} is near a serial singularity: |sin(phi - q)| = {t:.4} below singularity_margin = {}",
                     i + 1,
@@ -331,7 +333,7 @@ impl FmiModel for Plant {
                 )?;
         }
         // `stage` holds the kinematics at the end of the last sub-step.
-        self.check_margin(&self.model, &self.stage)
+        self.check_margin(&self.stage)
             .map_err(|m| discard(time + step, m))?;
         self.state = state;
         core::mem::swap(&mut self.data, &mut self.stage);

@@ -304,3 +304,11 @@ fn refuses_non_finite_torques_and_bad_parameters() {
         e.message()
     );
 }
+
+#[test]
+fn variable_table_is_in_value_reference_order() {
+    assert_eq!(
+        crate::variables::INFO.table_problems(),
+        Vec::<String>::new()
+    );
+}
