@@ -271,3 +271,26 @@ fn tau3_matters_for_the_dual_v() {
         total
     );
 }
+
+proptest! {
+    #![proptest_config(config(512))]
+
+    /// The closed-form extreme eigenvalues equal nalgebra's iterative decomposition.
+    #[test]
+    fn closed_form_eigenvalues_match_the_decomposition(
+        entries in proptest::array::uniform9(-10.0..10.0f64), diagonal_only in any::<bool>(),
+    ) {
+        let m = nalgebra::Matrix3::from_row_slice(&entries);
+        // A positive semi-definite matrix, like Jh^T Jh.
+        let mut a = m.transpose() * m;
+        if diagonal_only {
+            a = nalgebra::Matrix3::from_diagonal(&a.diagonal());
+        }
+        let (lo, hi) = dualv_model::kinematics::singularity::extreme_eigenvalues(&a);
+        let eig = a.symmetric_eigenvalues();
+        let ref_lo = eig.iter().copied().fold(f64::INFINITY, f64::min).max(0.0);
+        let ref_hi = eig.iter().copied().fold(0.0, f64::max);
+        prop_assert!((hi - ref_hi).abs() < 1e-12 * ref_hi.max(1.0), "{hi} vs {ref_hi}");
+        prop_assert!((lo - ref_lo).abs() < 1e-10 * ref_hi.max(1.0), "{lo} vs {ref_lo}");
+    }
+}
