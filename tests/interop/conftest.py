@@ -42,9 +42,8 @@ def plant_fmu(fmu_dir):
 _printer = {}
 
 
-@pytest.fixture(autouse=True)
-def restore_fmpy_logger_proxy():
-    yield
+def restore_fmpy_logger_proxy_now():
+    """Points fmpy's logger proxy at fmpy's own printer (see above)."""
     from ctypes import byref
 
     from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
@@ -58,3 +57,9 @@ def restore_fmpy_logger_proxy():
     # addLoggerProxy re-targets the proxy only if the struct does not hold the proxy already.
     callbacks.logger = _printer["thunk"]
     addLoggerProxy(byref(callbacks))
+
+
+@pytest.fixture(autouse=True)
+def restore_fmpy_logger_proxy():
+    yield
+    restore_fmpy_logger_proxy_now()

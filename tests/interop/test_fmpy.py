@@ -110,3 +110,20 @@ def test_closed_loop_reference_experiment(controller_fmu, plant_fmu, tmp_path):
     print(f"fmpy closed loop: RMS {rms:.3e} m, peak {peak:.3e} m")
     # The controller issue's bounds (verification/tests/closed_loop.rs).
     assert rms < 3e-6 and peak < 15e-6, (rms, peak)
+
+
+def test_regression_fmpy_logger_proxy_after_a_custom_logger(controller_fmu):
+    # fmpy 0.3.32's logger proxy kept pointing at the freed thunk of a previous
+    # simulate_fmu(logger=...) call; the next run whose FMU logs (here: the fault warning)
+    # crashed the interpreter. conftest.py re-targets the proxy after each test; this runs
+    # the crashing sequence inside one test, re-targeting in between the same way.
+    from conftest import restore_fmpy_logger_proxy_now
+
+    messages = []
+    simulate_fmu(controller_fmu, stop_time=3.0, step_size=H, output_interval=1e-2,
+                 output=["fault"], logger=lambda *args: messages.append(args))
+    restore_fmpy_logger_proxy_now()
+    result = simulate_fmu(controller_fmu, stop_time=3.0, step_size=H, output_interval=1e-2,
+                          output=["fault"])
+    assert result["fault"][-1] == 1
+    assert any(b"faulted" in m[-1] for m in messages if isinstance(m[-1], bytes)), messages[-3:]
