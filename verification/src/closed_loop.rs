@@ -147,8 +147,9 @@ pub fn simulate(
 pub fn null_space_norm(jm: &InverseJacobian, tau: &Joints) -> f64 {
     let mut n = Joints::zeros();
     for i in 0..4 {
-        let rows: Vec<usize> = (0..4).filter(|&r| r != i).collect();
-        let minor = Matrix3::from_fn(|r, c| jm[(rows[r], c)]);
+        // Rows of Jm without row i.
+        let row = |r: usize| if r < i { r } else { r + 1 };
+        let minor = Matrix3::from_fn(|r, c| jm[(row(r), c)]);
         n[i] = if i % 2 == 0 { 1.0 } else { -1.0 } * minor.determinant();
     }
     (n.dot(tau) / n.norm()).abs()
