@@ -13,7 +13,7 @@ use dualv_model::{forward_kinematics, wrap_angle, Data, Joints, Model, Pose};
 
 use crate::config::{ConfigError, ControllerConfig, Feedforward};
 use crate::fault::Fault;
-use crate::projection::{internal_component, project, saturate_uniformly};
+use crate::projection::{saturate_uniformly, Projector};
 use crate::snapshot::{ControllerState, FilterHistory};
 use crate::velocity_filter::FilteredDifferentiator;
 
@@ -319,14 +319,15 @@ impl Controller {
         self.last_pose = fk.pose;
 
         let raw = feedback + feedforward;
-        let projected = project(&fk.jm, &raw).ok_or(Fault::Projection)?;
+        let projector = Projector::new(&fk.jm).ok_or(Fault::Projection)?;
+        let projected = projector.project(&raw);
         let mut torque = if config.projection {
             projected.torque
         } else {
             raw
         };
         let saturation_scale = saturate_uniformly(&mut torque, config.torque_limit);
-        let internal_sent = internal_component(&fk.jm, &torque).ok_or(Fault::Projection)?;
+        let internal_sent = projector.project(&torque).internal;
 
         let mut cartesian_error = reference.pose - fk.pose;
         cartesian_error.z = wrap_angle(cartesian_error.z);

@@ -17,20 +17,36 @@ pub struct Projected {
     pub internal: f64,
 }
 
-/// Projects `tau` [N m] onto the range of `jm`. `None` at a parallel singularity.
-pub fn project(jm: &InverseJacobian, tau: &Joints) -> Option<Projected> {
-    let jt_tau = jm.transpose() * tau;
-    let y = (jm.transpose() * jm).cholesky()?.solve(&jt_tau);
-    let torque = jm * y;
-    Some(Projected {
-        torque,
-        internal: (tau - torque).norm(),
-    })
+/// R for one Jm: Jm^T Jm factorised once, so that a tick can project its torque and then
+/// measure what is left in the one it sends without factorising twice.
+#[derive(Clone, Copy, Debug)]
+pub struct Projector<'a> {
+    jm: &'a InverseJacobian,
+    gram: nalgebra::Cholesky<f64, nalgebra::U3>,
 }
 
-/// The size of the internal component of `tau` [N m], without changing it.
-pub fn internal_component(jm: &InverseJacobian, tau: &Joints) -> Option<f64> {
-    project(jm, tau).map(|p| p.internal)
+impl<'a> Projector<'a> {
+    /// Factorises Jm^T Jm; `None` at a parallel singularity.
+    pub fn new(jm: &'a InverseJacobian) -> Option<Self> {
+        Some(Projector {
+            jm,
+            gram: (jm.transpose() * jm).cholesky()?,
+        })
+    }
+
+    /// Projects `tau` [N m] onto the range of Jm.
+    pub fn project(&self, tau: &Joints) -> Projected {
+        let torque = self.jm * self.gram.solve(&(self.jm.transpose() * tau));
+        Projected {
+            torque,
+            internal: (tau - torque).norm(),
+        }
+    }
+}
+
+/// Projects `tau` [N m] onto the range of `jm`. `None` at a parallel singularity.
+pub fn project(jm: &InverseJacobian, tau: &Joints) -> Option<Projected> {
+    Projector::new(jm).map(|p| p.project(tau))
 }
 
 /// Scales `tau` uniformly so that no joint exceeds `limit` [N m]; returns the scale used

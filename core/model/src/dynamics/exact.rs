@@ -166,11 +166,6 @@ pub fn inverse_dynamics(model: &Model, data: &Data, xddot: &Pose) -> Result<Join
     distribute_wrench(&data.jm, &(dynamics.wrench(xddot) + friction))
 }
 
-/// The minimum-norm torque for a given wrench requirement; see [`distribute_wrench`].
-pub fn min_norm_torque(data: &Data, wrench: &Pose) -> Result<Joints, Error> {
-    distribute_wrench(&data.jm, wrench)
-}
-
 /// Exact forward dynamics: Xddot = M^-1 (Jm^T (tau - tau_f) - h - g) [m/s^2, m/s^2, rad/s^2]
 /// for joint torques `tau` [N m] at the pose and rate of `data`.
 pub fn forward_dynamics(model: &Model, data: &Data, tau: &Joints) -> Result<Pose, Error> {

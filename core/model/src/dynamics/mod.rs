@@ -12,8 +12,8 @@ pub mod exact;
 pub mod paper;
 
 pub use exact::{
-    forward_dynamics, friction_torque, inverse_dynamics, kinetic_energy, min_norm_torque,
-    potential_energy, TaskDynamics,
+    forward_dynamics, friction_torque, inverse_dynamics, kinetic_energy, potential_energy,
+    TaskDynamics,
 };
 pub use paper::{paper_torques, PaperFidelity, PaperTorques};
 
