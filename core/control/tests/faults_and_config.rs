@@ -17,10 +17,13 @@ fn started_at(pose: Pose) -> (Controller, Joints) {
     (c, q)
 }
 
+/// A way to spoil a valid value, and the message that must say what is wrong.
+type Spoiler = (fn(&mut ControllerConfig), &'static str);
+
 #[test]
 fn invalid_options_are_refused_with_the_field_name() {
     let model = Model::dual_v();
-    let cases: [(fn(&mut ControllerConfig), &str); 5] = [
+    let cases: [Spoiler; 5] = [
         (
             |c| c.kp[2] = -1.0,
             "kp[3]: expected finite and >= 0 but was -1",

@@ -5,6 +5,9 @@ use dualv_model::{Error, Model, ParamField};
 
 const SHIPPED: &str = include_str!("../params/dual_v.toml");
 
+/// A way to spoil a valid value, and the message that must say what is wrong.
+type Spoiler = (fn(&mut Model), &'static str);
+
 #[test]
 fn shipped_parameter_file_is_the_default_dual_v() {
     assert_eq!(Model::from_toml_str(SHIPPED).unwrap(), Model::dual_v());
@@ -23,7 +26,7 @@ fn toml_and_json_round_trip() {
 
 #[test]
 fn non_physical_values_name_their_field() {
-    let cases: [(fn(&mut Model), &str); 6] = [
+    let cases: [Spoiler; 6] = [
         (
             |m| m.chains[2].crank.length = -0.1,
             "chains[2].crank.length: expected finite and > 0 but was -0.1",
