@@ -76,17 +76,12 @@ impl TaskDynamics {
                 gravity -= jq * (static_moment * e1.dot(&gvec)) + jphi * (m2 * c2 * e2.dot(&gvec));
             }
         }
-        let mp = model.plate.mass;
-        mass[(0, 0)] += mp;
-        mass[(1, 1)] += mp;
-        mass[(2, 2)] += model.plate.inertia;
-        gravity.x -= mp * gvec.x;
-        gravity.y -= mp * gvec.y;
         TaskDynamics {
             mass,
             coriolis,
             gravity,
         }
+        .with_plate(model, &gvec)
     }
 
     /// The reference form: every body's J_b^T M_b (J_b Xddot + Jdot_b Xdot) summed one by one
@@ -125,17 +120,24 @@ impl TaskDynamics {
             mass += cs.jphi.transpose() * cs.jphi * i2;
             coriolis += cs.jphi.transpose() * (i2 * cs.phiddot_bias);
         }
-        let mp = model.plate.mass;
-        mass[(0, 0)] += mp;
-        mass[(1, 1)] += mp;
-        mass[(2, 2)] += model.plate.inertia;
-        gravity.x -= mp * gvec.x;
-        gravity.y -= mp * gvec.y;
         TaskDynamics {
             mass,
             coriolis,
             gravity,
         }
+        .with_plate(model, &gvec)
+    }
+
+    /// Adds the plate, whose centre of mass is X: its mass and inertia on the diagonal, its
+    /// weight in g. Both forms share it.
+    fn with_plate(mut self, model: &Model, gvec: &Planar) -> Self {
+        let mp = model.plate.mass;
+        self.mass[(0, 0)] += mp;
+        self.mass[(1, 1)] += mp;
+        self.mass[(2, 2)] += model.plate.inertia;
+        self.gravity.x -= mp * gvec.x;
+        self.gravity.y -= mp * gvec.y;
+        self
     }
 
     /// The wrench the actuators must exert on the plate for `xddot`, excluding friction:
