@@ -408,7 +408,20 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 }
 
 macro_rules! getter {
-    ($(#[$doc:meta])* $fn:ident, $method:ident, $name:literal, $c:ty, $rust:ty, $to_c:expr) => {
+    // The C and Rust types are the same (fmi2Real = f64, fmi2Integer = i32): the model
+    // writes into the caller's array, so a Get every step allocates nothing.
+    (@read $inst:ident, $method:ident, $vrs:ident, $out:ident, direct) => {
+        $inst.$method($vrs, $out)
+    };
+    (@read $inst:ident, $method:ident, $vrs:ident, $out:ident, $rust:ty, $to_c:expr) => {{
+        let mut tmp: Vec<$rust> = vec![Default::default(); $vrs.len()];
+        let status = $inst.$method($vrs, &mut tmp)?;
+        for (o, v) in $out.iter_mut().zip(tmp) {
+            *o = $to_c(v);
+        }
+        Ok(status)
+    }};
+    ($(#[$doc:meta])* $fn:ident, $method:ident, $name:literal, $c:ty, $($how:tt)+) => {
         $(#[$doc])*
         ///
         /// # Safety
@@ -424,12 +437,7 @@ macro_rules! getter {
                 call::<M>(c, $name, mask::GET, |inst| {
                     let vrs = input(vr, nvr, $name, "vr[]")?;
                     let out = output(value, nvr, $name, "value[]")?;
-                    let mut tmp: Vec<$rust> = vec![Default::default(); nvr];
-                    let status = inst.$method(vrs, &mut tmp)?;
-                    for (o, v) in out.iter_mut().zip(tmp) {
-                        *o = $to_c(v);
-                    }
-                    Ok(status)
+                    getter!(@read inst, $method, vrs, out, $($how)+)
                 })
             }
         }
@@ -437,7 +445,15 @@ macro_rules! getter {
 }
 
 macro_rules! setter {
-    ($(#[$doc:meta])* $fn:ident, $method:ident, $name:literal, $c:ty, $from_c:expr) => {
+    // Same C and Rust types: the caller's array is passed on as it is.
+    (@write $inst:ident, $method:ident, $vrs:ident, $values:ident, direct) => {
+        $inst.$method($vrs, $values)
+    };
+    (@write $inst:ident, $method:ident, $vrs:ident, $values:ident, $from_c:expr) => {{
+        let converted: Vec<_> = $values.iter().map($from_c).collect();
+        $inst.$method($vrs, &converted)
+    }};
+    ($(#[$doc:meta])* $fn:ident, $method:ident, $name:literal, $c:ty, $($how:tt)+) => {
         $(#[$doc])*
         ///
         /// # Safety
@@ -453,8 +469,7 @@ macro_rules! setter {
                 call::<M>(c, $name, mask::SET, |inst| {
                     let vrs = input(vr, nvr, $name, "vr[]")?;
                     let values = input(value, nvr, $name, "value[]")?;
-                    let values: Vec<_> = values.iter().map($from_c).collect();
-                    inst.$method(vrs, &values)
+                    setter!(@write inst, $method, vrs, values, $($how)+)
                 })
             }
         }
@@ -463,11 +478,11 @@ macro_rules! setter {
 
 getter!(
     /// fmi2GetReal.
-    get_real, get_real, "fmi2GetReal", fmi2Real, f64, |v: f64| v
+    get_real, get_real, "fmi2GetReal", fmi2Real, direct
 );
 getter!(
     /// fmi2GetInteger.
-    get_integer, get_integer, "fmi2GetInteger", fmi2Integer, i32, |v: i32| v
+    get_integer, get_integer, "fmi2GetInteger", fmi2Integer, direct
 );
 getter!(
     /// fmi2GetBoolean.
@@ -475,11 +490,11 @@ getter!(
 );
 setter!(
     /// fmi2SetReal.
-    set_real, set_real, "fmi2SetReal", fmi2Real, |v: &f64| *v
+    set_real, set_real, "fmi2SetReal", fmi2Real, direct
 );
 setter!(
     /// fmi2SetInteger.
-    set_integer, set_integer, "fmi2SetInteger", fmi2Integer, |v: &i32| *v
+    set_integer, set_integer, "fmi2SetInteger", fmi2Integer, direct
 );
 setter!(
     /// fmi2SetBoolean.

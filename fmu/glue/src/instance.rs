@@ -47,6 +47,32 @@ pub struct Instance<M: Model> {
     strings: Vec<CString>,
     /// Addresses of the snapshots this instance handed out and has not freed.
     pub(crate) snapshots: HashSet<usize>,
+    /// Row of each value reference in the variable table ([`NO_ROW`] where there is none):
+    /// every Get and Set looks up each reference, and masters call them every step.
+    rows: Vec<u16>,
+}
+
+/// Marks a value reference that names no variable in [`Instance::rows`].
+const NO_ROW: u16 = u16::MAX;
+
+/// Tables whose largest value reference is above this are searched instead of indexed.
+const MAX_INDEXED_VR: u32 = 1 << 14;
+
+/// The row of each value reference up to the largest, or empty if the references are too
+/// sparse for a dense index (or the table too long for u16 rows).
+fn index_rows(variables: &[Variable]) -> Vec<u16> {
+    let Some(max) = variables.iter().map(|v| v.vr).max() else {
+        return Vec::new();
+    };
+    if max > MAX_INDEXED_VR || variables.len() >= usize::from(NO_ROW) {
+        return Vec::new();
+    }
+    let mut rows = vec![NO_ROW; max as usize + 1];
+    for (i, v) in variables.iter().enumerate() {
+        // In range: i < NO_ROW was checked above.
+        rows[v.vr as usize] = i as u16;
+    }
+    rows
 }
 
 /// The communication point must equal the instance's time up to this relative tolerance:
@@ -72,6 +98,7 @@ impl<M: Model> Instance<M> {
             model,
             strings: Vec::new(),
             snapshots: HashSet::new(),
+            rows: index_rows(M::INFO.variables),
         })
     }
 
@@ -215,13 +242,20 @@ impl<M: Model> Instance<M> {
     }
 
     fn lookup(
+        &self,
         function: &'static str,
         vr: u32,
         access: Access,
     ) -> Result<&'static Variable, CallError> {
-        let v = M::INFO
-            .variable(vr)
-            .ok_or(CallError::UnknownValueReference { function, vr })?;
+        let found = if self.rows.is_empty() {
+            M::INFO.variable(vr)
+        } else {
+            self.rows
+                .get(vr as usize)
+                .filter(|&&row| row != NO_ROW)
+                .map(|&row| &M::INFO.variables[usize::from(row)])
+        };
+        let v = found.ok_or(CallError::UnknownValueReference { function, vr })?;
         if v.ty.access() != access {
             return Err(CallError::WrongType {
                 function,
@@ -242,7 +276,7 @@ impl<M: Model> Instance<M> {
         access: Access,
     ) -> Result<(), CallError> {
         for vr in vrs {
-            let v = Self::lookup(function, *vr, access)?;
+            let v = self.lookup(function, *vr, access)?;
             if !v.settable_in(self.state) {
                 return Err(CallError::NotSettable {
                     function,
@@ -263,7 +297,7 @@ impl<M: Model> Instance<M> {
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<Status, CallError> {
         const F: &str = "fmi2GetReal";
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            Self::lookup(F, *vr, Access::Real)?;
+            self.lookup(F, *vr, Access::Real)?;
             *out = self.model.get_real(*vr).map_err(Self::model_error(F))?;
         }
         Ok(Status::Ok)
@@ -273,7 +307,7 @@ impl<M: Model> Instance<M> {
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<Status, CallError> {
         const F: &str = "fmi2GetInteger";
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            Self::lookup(F, *vr, Access::Integer)?;
+            self.lookup(F, *vr, Access::Integer)?;
             *out = self.model.get_integer(*vr).map_err(Self::model_error(F))?;
         }
         Ok(Status::Ok)
@@ -283,7 +317,7 @@ impl<M: Model> Instance<M> {
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<Status, CallError> {
         const F: &str = "fmi2GetBoolean";
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            Self::lookup(F, *vr, Access::Boolean)?;
+            self.lookup(F, *vr, Access::Boolean)?;
             *out = self.model.get_boolean(*vr).map_err(Self::model_error(F))?;
         }
         Ok(Status::Ok)
@@ -294,7 +328,7 @@ impl<M: Model> Instance<M> {
         const F: &str = "fmi2GetString";
         let mut strings = Vec::with_capacity(vrs.len());
         for vr in vrs {
-            Self::lookup(F, *vr, Access::String)?;
+            self.lookup(F, *vr, Access::String)?;
             let s = self.model.get_string(*vr).map_err(Self::model_error(F))?;
             strings.push(to_c_string(&s));
         }

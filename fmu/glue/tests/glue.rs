@@ -180,6 +180,13 @@ fn argument_checks() {
     f.init();
     assert_eq!(f.get_real(77).0, ERROR);
     assert!(last_message(&m).contains("unknown value reference 77"));
+    // The gap in the table (8) and the ends of the range, through the dense index.
+    for vr in [0, 8, u32::MAX] {
+        f.reset();
+        f.init();
+        assert_eq!(f.get_real(vr).0, ERROR);
+        assert!(last_message(&m).contains(&format!("unknown value reference {vr}")));
+    }
     f.reset();
     f.init();
     // A Boolean read as Real.
