@@ -15,6 +15,9 @@ pub struct Tracker {
     controller: Controller,
     next_tick: u64,
     sample: Sample,
+    /// The sample of tick `.0` when it was asked for before that tick ran
+    /// ([`Tracker::upcoming`]), so the tick does not sample the program twice.
+    upcoming: Option<(u64, Sample)>,
 }
 
 impl Tracker {
@@ -26,6 +29,7 @@ impl Tracker {
             controller,
             next_tick: 0,
             sample,
+            upcoming: None,
         }
     }
 
@@ -34,6 +38,7 @@ impl Tracker {
     pub fn start(&mut self, q: &Joints) -> Result<(), Fault> {
         self.controller.reset();
         self.next_tick = 0;
+        self.upcoming = None;
         self.sample = self.program.sample(0.0);
         self.controller.start(q, &Reference::from(&self.sample))
     }
@@ -51,10 +56,28 @@ impl Tracker {
     /// One tick at [`Tracker::time`] with measured angles `q` [rad]. After the program's
     /// end the reference holds its last pose.
     pub fn tick(&mut self, q: &Joints) -> Result<&TickOutput, Fault> {
-        self.sample = self.program.sample(self.time());
+        self.sample = match self.upcoming.take() {
+            Some((tick, sample)) if tick == self.next_tick => sample,
+            _ => self.program.sample(self.time()),
+        };
         self.next_tick += 1;
         let reference = Reference::from(&self.sample);
         self.controller.tick(q, &reference)
+    }
+
+    /// The reference sample of the next tick (at [`Tracker::time`]), before it runs: what a
+    /// master reads as the desired pose at the current communication point. Kept for that
+    /// tick, which then does not sample the program again.
+    pub fn upcoming(&mut self) -> Sample {
+        let tick = self.next_tick;
+        match self.upcoming {
+            Some((t, sample)) if t == tick => sample,
+            _ => {
+                let sample = self.program.sample(self.time());
+                self.upcoming = Some((tick, sample));
+                sample
+            }
+        }
     }
 
     /// The reference sample of the last tick (segment, lambda, X_d and derivatives).
@@ -87,6 +110,7 @@ impl Tracker {
     pub(crate) fn set_runtime_state(&mut self, next_tick: u64, controller: &ControllerState) {
         self.controller.set_runtime_state(controller);
         self.next_tick = next_tick;
+        self.upcoming = None;
         let last = next_tick.saturating_sub(1);
         self.sample = self
             .program

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use dualv_control::{
-    Controller, ControllerConfig, Feedforward, Reference, Status, TickOutput, Tracker, TrackerState,
+    Controller, ControllerConfig, Feedforward, Reference, Status, Tracker, TrackerState,
 };
 use dualv_fmi2::{
     CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
@@ -63,9 +63,6 @@ impl Default for Parameters {
     }
 }
 
-/// q_d and the reference of the tick due now.
-type ReferenceOutputs = (Joints, Reference);
-
 /// The running part, built at initialization.
 #[derive(Clone, Debug)]
 struct Running {
@@ -77,11 +74,11 @@ struct Running {
     /// The tracker's state before that evaluated tick, to undo it when q is set again before
     /// the step; `doStep` keeps the tick. A fixed-size copy: evaluating allocates nothing.
     before_evaluation: Option<TrackerState>,
-    /// Workspace for q_d when the reference outputs are read before the tick is evaluated.
+    /// Workspace for q_d when it is read before the tick is evaluated.
     reference_data: Data,
-    /// Those reference outputs, with the tick index they belong to: a master reads them
-    /// one value reference at a time.
-    reference_cache: Option<(u64, ReferenceOutputs, usize, f64)>,
+    /// That q_d [rad], with the index of the tick it belongs to: a master reads it one value
+    /// reference at a time.
+    desired_joints_cache: Option<(u64, Joints)>,
     /// Whether the fault (if any) has been reported.
     fault_logged: bool,
 }
@@ -233,7 +230,7 @@ impl ControllerFmu {
             committed: tracker,
             before_evaluation: None,
             reference_data: Data::new(),
-            reference_cache: None,
+            desired_joints_cache: None,
             fault_logged: false,
         });
         Ok(())
@@ -286,49 +283,67 @@ impl ControllerFmu {
         Ok(())
     }
 
-    /// The outputs that depend only on time (q_d, X_d and derivatives, lambda, segment),
-    /// without evaluating the tick when it has not been: a master may read them before it
-    /// sets q, and that must not cost (or commit) a controller tick.
-    fn reference(&mut self) -> Result<(ReferenceOutputs, usize, f64), ModelFailure> {
+    /// The tick due at the current point, if it has not been evaluated yet: then the
+    /// outputs that depend only on time are computed without it.
+    fn pending(&mut self) -> Result<Option<&mut Tracker>, ModelFailure> {
         self.running()?;
         let due = self.running.as_ref().is_some_and(|r| self.due(r));
         let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
-        if running.before_evaluation.is_some() || !due {
-            let o = running.committed.controller().output();
-            let s = running.committed.sample();
-            return Ok(((o.q_desired, o.reference), s.segment, s.lambda));
+        Ok((due && running.before_evaluation.is_none()).then_some(&mut running.committed))
+    }
+
+    /// The outputs that depend only on time (X_d and derivatives, segment, lambda), without
+    /// evaluating the tick when it has not been: a master may read them before it sets q,
+    /// and that must not cost (or commit) a controller tick.
+    fn reference(&mut self) -> Result<(Reference, usize, f64), ModelFailure> {
+        if let Some(tracker) = self.pending()? {
+            let s = tracker.upcoming();
+            return Ok((Reference::from(&s), s.segment, s.lambda));
         }
-        let tracker = &running.committed;
+        let t = self.committed()?;
+        let s = t.sample();
+        Ok((t.controller().output().reference, s.segment, s.lambda))
+    }
+
+    /// q_d [rad], which depends only on time, likewise without the tick (inverse kinematics
+    /// of the upcoming sample, once per tick).
+    fn desired_joints(&mut self) -> Result<Joints, ModelFailure> {
+        let Some(tracker) = self.pending()? else {
+            return Ok(self.committed()?.controller().output().q_desired);
+        };
         let tick = tracker.tick_index();
-        if let Some((cached_tick, outputs, segment, lambda)) = running.reference_cache {
+        let sample = tracker.upcoming();
+        let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
+        if let Some((cached_tick, q_d)) = running.desired_joints_cache {
             if cached_tick == tick {
-                return Ok((outputs, segment, lambda));
+                return Ok(q_d);
             }
         }
-        let sample = tracker.program().sample(tracker.time());
         let reference = Reference::from(&sample);
         running
             .reference_data
             .update(
-                tracker.controller().model(),
+                running.committed.controller().model(),
                 &reference.pose,
                 &reference.velocity,
             )
             .map_err(|e| fail(format!("desired pose at t = {:?} s: {e}", sample.time)))?;
-        let outputs = (running.reference_data.q, reference);
-        running.reference_cache = Some((tick, outputs, sample.segment, sample.lambda));
-        Ok((outputs, sample.segment, sample.lambda))
+        let q_d = running.reference_data.q;
+        running.desired_joints_cache = Some((tick, q_d));
+        Ok(q_d)
     }
 
-    fn output(&mut self) -> Result<(TickOutput, usize, f64, bool), ModelFailure> {
-        let t = self.current()?;
-        let s = t.sample();
-        Ok((
-            *t.controller().output(),
-            s.segment,
-            s.lambda,
-            matches!(t.status(), Status::Faulted(_)),
-        ))
+    /// The tracker as committed, without evaluating anything.
+    fn committed(&self) -> Result<&Tracker, ModelFailure> {
+        self.running
+            .as_ref()
+            .map(|r| &r.committed)
+            .ok_or_else(Self::not_ready)
+    }
+
+    /// Whether the controller is faulted at the current point.
+    fn faulted(&mut self) -> Result<bool, ModelFailure> {
+        Ok(matches!(self.current()?.status(), Status::Faulted(_)))
     }
 
     fn not_ready() -> ModelFailure {
@@ -378,17 +393,20 @@ impl FmiModel for ControllerFmu {
             return Ok(v);
         }
         let i = |base: u32| (r - base) as usize;
-        if matches!(r, 21..=24 | 31..=33 | 41..=43 | 51..=53 | vr::LAMBDA) {
-            let ((q_d, reference), _, lambda) = self.reference()?;
+        if matches!(r, 21..=24) {
+            return Ok(self.desired_joints()?[i(21)]);
+        }
+        if matches!(r, 31..=33 | 41..=43 | 51..=53 | vr::LAMBDA) {
+            let (reference, _, lambda) = self.reference()?;
             return Ok(match r {
-                21..=24 => q_d[i(21)],
                 31..=33 => reference.pose[i(31)],
                 41..=43 => reference.velocity[i(41)],
                 51..=53 => reference.acceleration[i(51)],
                 _ => lambda,
             });
         }
-        let (o, _, _, _) = self.output()?;
+        // By reference: a master reads these one at a time, every step.
+        let o = self.current()?.controller().output();
         Ok(match r {
             11..=14 => o.torque[i(11)],
             61..=63 => o.pose_estimate[i(61)],
@@ -448,7 +466,7 @@ impl FmiModel for ControllerFmu {
     fn get_boolean(&mut self, r: u32) -> Result<bool, ModelFailure> {
         match r {
             vr::PROJECTION => Ok(self.params.projection),
-            vr::FAULT => Ok(self.output()?.3),
+            vr::FAULT => self.faulted(),
             _ => Err(fail(format!("no Boolean with value reference {r}"))),
         }
     }
@@ -607,7 +625,7 @@ impl FmiModel for ControllerFmu {
                 committed: tracker,
                 before_evaluation: None,
                 reference_data: Data::new(),
-                reference_cache: None,
+                desired_joints_cache: None,
                 fault_logged,
             });
         }

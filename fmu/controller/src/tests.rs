@@ -4,7 +4,8 @@
 use std::path::Path;
 
 use dualv_fmi2::conformance::{check_generated_file, compare, start_value_problems};
-use dualv_fmi2::{xml, Environment};
+use dualv_fmi2::logging::Logger;
+use dualv_fmi2::{xml, Environment, Experiment, Log, Model as FmiModel};
 
 use crate::controller::ControllerFmu;
 use crate::variables::{vr, DEFAULT_KD, DEFAULT_KP, HOME_Q, INFO};
@@ -81,4 +82,50 @@ fn start_values_are_the_libraries_defaults() {
 #[test]
 fn variable_table_is_in_value_reference_order() {
     assert_eq!(INFO.table_problems(), Vec::<String>::new());
+}
+
+/// The outputs that depend only on time are computed without the tick when a master reads
+/// them before it sets q (from the sample the tick then reuses): they must be the very
+/// values the evaluated tick reports.
+#[test]
+fn time_only_outputs_read_before_q_is_set_are_those_of_the_tick() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let mut c = ControllerFmu::new(&env()).unwrap();
+    c.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+        .unwrap();
+    let time_only: Vec<u32> = vr::Q_D
+        .iter()
+        .chain(&vr::X_D)
+        .chain(&vr::XDOT_D)
+        .chain(&vr::XDDOT_D)
+        .chain(&[vr::LAMBDA])
+        .copied()
+        .collect();
+    let read = |c: &mut ControllerFmu| -> (Vec<u64>, i32) {
+        let values = time_only
+            .iter()
+            .map(|&r| c.get_real(r).unwrap().to_bits())
+            .collect();
+        (values, c.get_integer(vr::SEGMENT).unwrap())
+    };
+    let h = 1e-4;
+    // The first rest and 0.3 s into the first move.
+    for n in 0..13_000u32 {
+        let t = f64::from(n) * h;
+        let before = read(&mut c);
+        // The measured angles: the desired ones, as a perfect plant would report them.
+        for (i, r) in vr::Q.iter().enumerate() {
+            c.set_real(*r, f64::from_bits(before.0[i])).unwrap();
+        }
+        let tau = c.get_real(vr::TAU[0]).unwrap();
+        assert!(tau.is_finite());
+        assert_eq!(read(&mut c), before, "t = {t} s");
+        c.do_step(t, h, &mut Log::new(&logger)).unwrap();
+    }
+    // The move has started: the check compared moving values too.
+    let speed = read(&mut c).0[vr::Q_D.len() + vr::X_D.len()..][..2]
+        .iter()
+        .map(|b| f64::from_bits(*b).abs())
+        .sum::<f64>();
+    assert!(speed > 1e-3, "Xdot_d = {speed} m/s");
 }
