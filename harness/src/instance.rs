@@ -38,15 +38,60 @@ impl Space {
     }
 }
 
+/// Largest value reference looked up through a dense table; sparser FMUs are searched.
+const MAX_DENSE_VR: u32 = 1 << 16;
+
+/// Where each (space, value reference) of a sorted list is: a dense table per space when
+/// the references are small (the usual case; masters look them up at every Get and Set of
+/// every step), else a binary search.
+#[derive(Debug, Default)]
+struct Positions {
+    sorted: Vec<(Space, u32)>,
+    /// Per space, position + 1 by value reference (0: not in the list); empty if sparse.
+    dense: [Vec<u32>; 4],
+}
+
+impl Positions {
+    /// `sorted` must be sorted and free of duplicates.
+    fn new(sorted: Vec<(Space, u32)>) -> Self {
+        let mut dense: [Vec<u32>; 4] = Default::default();
+        let small = sorted.iter().all(|&(_, r)| r <= MAX_DENSE_VR);
+        if small && u32::try_from(sorted.len()).is_ok() {
+            for (i, &(space, r)) in sorted.iter().enumerate() {
+                let table = &mut dense[space as usize];
+                if table.len() <= r as usize {
+                    table.resize(r as usize + 1, 0);
+                }
+                // Fits: the length was checked above.
+                table[r as usize] = i as u32 + 1;
+            }
+        }
+        Positions { sorted, dense }
+    }
+
+    fn find(&self, space: Space, r: u32) -> Option<usize> {
+        let table = &self.dense[space as usize];
+        if !table.is_empty() || self.sorted.is_empty() {
+            return match table.get(r as usize) {
+                Some(&p) if p > 0 => Some(p as usize - 1),
+                _ => None,
+            };
+        }
+        self.sorted.binary_search(&(space, r)).ok()
+    }
+}
+
 /// Which inputs were set since the last step, and which outputs may then be read: the
 /// declared direct feedthrough of the model structure, as bit sets over the inputs.
 #[derive(Debug, Default)]
 struct Feedthrough {
-    /// Inputs, sorted by (space, value reference): bit i of a mask is `inputs[i]`.
-    inputs: Vec<(Space, u32)>,
+    /// Inputs, sorted by (space, value reference): bit i of a mask is the i-th.
+    inputs: Positions,
     /// Outputs, sorted by (space, value reference), with their name and the inputs they
     /// depend on directly.
     outputs: Vec<(Space, u32, String, Vec<u64>)>,
+    /// Where each output is in `outputs`.
+    output_positions: Positions,
     /// Inputs set since the last step (bit set over `inputs`).
     set_inputs: Vec<u64>,
     /// Something other than a declared input was set since the last step (a tunable
@@ -89,9 +134,12 @@ impl Feedthrough {
             ));
         }
         outputs.sort_by_key(|a| (a.0, a.1));
+        outputs.dedup_by_key(|a| (a.0, a.1));
+        let output_positions = Positions::new(outputs.iter().map(|o| (o.0, o.1)).collect());
         Feedthrough {
-            inputs,
+            inputs: Positions::new(inputs),
             outputs,
+            output_positions,
             set_inputs: vec![0; words],
             set_other: false,
             any_set: false,
@@ -109,9 +157,9 @@ impl Feedthrough {
     fn note_set(&mut self, space: Space, refs: &[u32]) {
         self.any_set = true;
         for &r in refs {
-            match self.inputs.binary_search(&(space, r)) {
-                Ok(i) => self.set_inputs[i / 64] |= 1 << (i % 64),
-                Err(_) => self.set_other = true,
+            match self.inputs.find(space, r) {
+                Some(i) => self.set_inputs[i / 64] |= 1 << (i % 64),
+                None => self.set_other = true,
             }
         }
     }
@@ -128,11 +176,8 @@ impl Feedthrough {
                  before the next step"
             ));
         }
-        let found = self
-            .outputs
-            .binary_search_by(|o| (o.0, o.1).cmp(&(space, r)));
-        match found {
-            Ok(i) => {
+        match self.output_positions.find(space, r) {
+            Some(i) => {
                 let (_, _, name, mask) = &self.outputs[i];
                 if mask.iter().zip(&self.set_inputs).any(|(m, s)| m & s != 0) {
                     None
@@ -145,7 +190,7 @@ impl Feedthrough {
                     ))
                 }
             }
-            Err(_) => Some(format!(
+            None => Some(format!(
                 "value reference {r} is not an output, and a value was set on this instance \
                  since its last step; only outputs that depend on the inputs set may be read \
                  before the next step"
