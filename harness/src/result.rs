@@ -142,24 +142,31 @@ impl SimulationResult {
                 line.push(',');
                 match t {
                     BaseType::Real => format_real(&mut line, *v),
-                    _ => line.push_str(&format!("{}", *v as i64)),
+                    _ => {
+                        use std::fmt::Write as _;
+                        let _ = write!(line, "{}", *v as i64);
+                    }
                 }
             }
-            writeln!(out, "{line}").map_err(io)?;
+            line.push('\n');
+            out.write_all(line.as_bytes()).map_err(io)?;
         }
         out.flush().map_err(io)
     }
 }
 
-/// Shortest round-trip text of an f64, in plain notation for moderate magnitudes and in
-/// exponent notation otherwise (so 1e300 is not 301 digits long).
+/// Shortest round-trip text of an f64 (zmij: a long run writes millions of them, and std's
+/// formatting was most of the time spent writing the CSV), in exponent notation for large
+/// and small magnitudes, integral values without ".0" (as std and fmpy write them), "NaN",
+/// "inf" and "-inf" as std writes them.
 pub fn format_real(out: &mut String, v: f64) {
-    use std::fmt::Write as _;
-    let a = v.abs();
-    if v == 0.0 || (1e-5..1e16).contains(&a) || !v.is_finite() {
-        let _ = write!(out, "{v}");
+    if v.is_finite() {
+        let mut buffer = zmij::Buffer::new();
+        let text = buffer.format_finite(v);
+        out.push_str(text.strip_suffix(".0").unwrap_or(text));
     } else {
-        let _ = write!(out, "{v:e}");
+        use std::fmt::Write as _;
+        let _ = write!(out, "{v}");
     }
 }
 
@@ -179,11 +186,14 @@ mod tests {
             1e300,
             -2.5e-12,
             f64::MIN_POSITIVE,
+            -1.0 / 3.0,
+            6.02214076e23,
         ] {
             let mut s = String::new();
             format_real(&mut s, v);
             assert_eq!(s.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{s}");
             assert!(s.len() < 30, "{s}");
+            assert!(!s.ends_with(".0"), "{s}");
         }
     }
 }
