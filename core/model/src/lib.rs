@@ -6,6 +6,7 @@
 //!   measured angles, singularity margins.
 //! - [`dynamics`]: the exact rigid-body model and the paper's model, eq. (1)-(3).
 //! - [`simulation`]: fixed-step RK4 integration of the exact dynamics (the simulated robot).
+//! - [`spd`]: the 3 x 3 symmetric positive definite solves of the real-time paths.
 //! - [`Data`]: the preallocated workspace that a real-time caller updates each tick.
 //!
 //! The crate is `no_std` without the `std` feature (which only adds file loading); nothing in
@@ -28,6 +29,7 @@ pub mod error;
 pub mod kinematics;
 pub mod params;
 pub mod simulation;
+pub mod spd;
 pub mod tolerances;
 pub mod types;
 

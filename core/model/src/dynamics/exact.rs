@@ -18,6 +18,7 @@ use crate::data::Data;
 use crate::error::Error;
 use crate::kinematics::perp;
 use crate::params::Model;
+use crate::spd::Ldlt3;
 use crate::types::{Joints, Planar, Pose, TaskMatrix, NUM_CHAINS};
 
 /// M(X), h(X, Xdot) and g(X) at the pose and rate of a [`Data`].
@@ -45,28 +46,35 @@ impl TaskDynamics {
     pub fn compute(model: &Model, data: &Data) -> Self {
         let gvec = Planar::new(model.gravity[0], model.gravity[1]);
         let has_gravity = gvec.x != 0.0 || gvec.y != 0.0;
-        let mut mass = TaskMatrix::zeros();
+        // M is symmetric: accumulate its lower triangle only, mirrored at the end.
+        let mut lower = [0.0; 6]; // (0,0), (1,0), (2,0), (1,1), (2,1), (2,2)
         let mut coriolis = Pose::zeros();
         let mut gravity = Pose::zeros();
-        for i in 0..NUM_CHAINS {
-            let cs = &data.chains[i];
-            let chain = &model.chains[i];
+        for (cs, chain) in data.chains.iter().zip(model.chains.iter()) {
             let (l1, c2, m2) = (chain.crank.length, chain.coupler.com, chain.coupler.mass);
             let s = cs.transmission; // sin(phi - q) = E u(q) . u(phi) = -E u(phi) . u(q)
             let c = cs.crank_dir.dot(&cs.coupler_dir); // cos(phi - q) = E u(q) . E u(phi)
-            let a11 = chain.crank.inertia + model.drive.rotor_inertia + m2 * l1 * l1;
+            let crank_inertia = chain.crank.inertia + model.drive.rotor_inertia;
+            let a11 = crank_inertia + m2 * l1 * l1;
             let a12 = m2 * l1 * c2 * c;
             let a22 = chain.coupler.inertia + m2 * c2 * c2;
             let (jq, jphi) = (cs.jq.transpose(), cs.jphi.transpose());
-            let cross = jq * cs.jphi;
-            mass += jq * cs.jq * a11 + (cross + cross.transpose()) * a12 + jphi * cs.jphi * a22;
+            // J^T A J = jq u^T + jphi w^T with u = A row 1 . J, w = A row 2 . J.
+            let u = jq * a11 + jphi * a12;
+            let w = jq * a12 + jphi * a22;
+            let entry = |k: usize, l: usize| jq[k] * u[l] + jphi[k] * w[l];
+            lower[0] += entry(0, 0);
+            lower[1] += entry(1, 0);
+            lower[2] += entry(2, 0);
+            lower[3] += entry(1, 1);
+            lower[4] += entry(2, 1);
+            lower[5] += entry(2, 2);
 
             // Coupler centre-of-mass acceleration with Xddot = 0, projected on E u(q) and
             // E u(phi) (the directions along which qddot and phiddot move it).
             let (wq, wphi) = (cs.qdot * cs.qdot, cs.phidot * cs.phidot);
             let along_crank = l1 * cs.qddot_bias + c2 * (c * cs.phiddot_bias - s * wphi);
             let along_coupler = l1 * (c * cs.qddot_bias + s * wq) + c2 * cs.phiddot_bias;
-            let crank_inertia = chain.crank.inertia + model.drive.rotor_inertia;
             coriolis += jq * (crank_inertia * cs.qddot_bias + m2 * l1 * along_crank)
                 + jphi * (chain.coupler.inertia * cs.phiddot_bias + m2 * c2 * along_coupler);
 
@@ -76,8 +84,9 @@ impl TaskDynamics {
                 gravity -= jq * (static_moment * e1.dot(&gvec)) + jphi * (m2 * c2 * e2.dot(&gvec));
             }
         }
+        let [m00, m10, m20, m11, m21, m22] = lower;
         TaskDynamics {
-            mass,
+            mass: TaskMatrix::new(m00, m10, m20, m10, m11, m21, m20, m21, m22),
             coriolis,
             gravity,
         }
@@ -176,9 +185,7 @@ pub fn forward_dynamics(model: &Model, data: &Data, tau: &Joints) -> Result<Pose
     let net = data.plate_wrench(&(tau - friction_torque(model, &data.qdot)))
         - dynamics.coriolis
         - dynamics.gravity;
-    Ok(dynamics
-        .mass
-        .cholesky()
+    Ok(Ldlt3::new(&dynamics.mass)
         .ok_or(Error::ParallelSingularity)?
         .solve(&net))
 }

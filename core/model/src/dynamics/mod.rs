@@ -19,14 +19,13 @@ pub use paper::{paper_torques, PaperFidelity, PaperTorques};
 
 use crate::data::Data;
 use crate::error::Error;
-use crate::types::{InverseJacobian, Joints, Pose, TaskMatrix};
+use crate::spd::{gram, Ldlt3};
+use crate::types::{InverseJacobian, Joints, Pose};
 
 /// tau = Jm (Jm^T Jm)^-1 w: the smallest joint torque [N m] whose wrench on the plate is
 /// `wrench` [N, N, N m]. It lies in the range of Jm, so it carries no internal force.
 pub fn distribute_wrench(jm: &InverseJacobian, wrench: &Pose) -> Result<Joints, Error> {
-    let jtj: TaskMatrix = jm.transpose() * jm;
-    let y = jtj
-        .cholesky()
+    let y = Ldlt3::new(&gram(jm))
         .ok_or(Error::ParallelSingularity)?
         .solve(wrench);
     Ok(jm * y)

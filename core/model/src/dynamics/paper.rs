@@ -28,6 +28,7 @@ use crate::data::Data;
 use crate::error::Error;
 use crate::kinematics::perp;
 use crate::params::Model;
+use crate::spd::{gram, Ldlt3};
 use crate::types::{Joints, Planar, Pose, TaskMatrix, NUM_CHAINS};
 
 /// Which terms of the paper's model to use.
@@ -106,9 +107,7 @@ pub fn paper_torques(model: &Model, data: &Data, xddot: &Pose) -> Result<PaperTo
     }
     wrench_i += m_i * xddot;
     let jm = &data.jm;
-    let chol = (jm.transpose() * jm)
-        .cholesky()
-        .ok_or(Error::ParallelSingularity)?;
+    let chol = Ldlt3::new(&gram(jm)).ok_or(Error::ParallelSingularity)?;
     Ok(PaperTorques {
         tau1: jm * chol.solve(&wrench_i),
         tau2,
