@@ -35,7 +35,7 @@ pub struct ChainPosition {
 pub fn chain_position(model: &Model, chain: usize, x: &Pose) -> Result<ChainPosition, Error> {
     let c = &model.chains[chain];
     let (l1, l2) = (c.crank.length, c.coupler.length);
-    let (s, co) = (libm::sin(x.z), libm::cos(x.z));
+    let (s, co) = libm::sincos(x.z);
     let p = c.attachment;
     let tip_offset = Planar::new(co * p[0] - s * p[1], s * p[0] + co * p[1]);
     let tip = Planar::new(x.x, x.y) + tip_offset;
@@ -104,17 +104,21 @@ impl Data {
         }
         let v = Planar::new(xdot.x, xdot.y);
         let w = xdot.z;
-        let (sin_t, cos_t) = (libm::sin(x.z), libm::cos(x.z));
+        // One range reduction for both (bit-identical to separate sin and cos).
+        let (sin_t, cos_t) = libm::sincos(x.z);
         for i in 0..NUM_CHAINS {
             let c = &model.chains[i];
             let (l1, l2) = (c.crank.length, c.coupler.length);
+            // Every quotient below is by rho, L1, L2 or s: invert each once.
+            let (inv_l1, inv_l2) = (1.0 / l1, 1.0 / l2);
             let p = c.attachment;
             let r = Planar::new(cos_t * p[0] - sin_t * p[1], sin_t * p[0] + cos_t * p[1]);
             let base = Planar::new(c.base[0], c.base[1]);
             let tip = Planar::new(x.x, x.y) + r;
             let d = tip - base;
             let rho = d.norm();
-            let cos_a = (l1 * l1 + rho * rho - l2 * l2) / (2.0 * l1 * rho);
+            let inv_rho = 1.0 / rho;
+            let cos_a = (l1 * l1 + rho * rho - l2 * l2) * (0.5 * inv_l1) * inv_rho;
             if !(-1.0..=1.0).contains(&cos_a) {
                 return Err(Error::Unreachable {
                     chain: i,
@@ -124,9 +128,9 @@ impl Data {
             }
             // u(q) is d/rho turned by s_i * acos(cos_a).
             let sin_a = c.elbow.sign() * libm::sqrt(1.0 - cos_a * cos_a);
-            let dn = d / rho;
+            let dn = d * inv_rho;
             let uq = Planar::new(cos_a * dn.x - sin_a * dn.y, sin_a * dn.x + cos_a * dn.y);
-            let uphi = (tip - base - uq * l1) / l2;
+            let uphi = (d - uq * l1) * inv_l2;
             let s = uq.perp(&uphi); // sin(phi - q)
             if s.abs() < SERIAL_SINGULARITY {
                 return Err(Error::SerialSingularity {
@@ -134,6 +138,8 @@ impl Data {
                     transmission: s.abs(),
                 });
             }
+            let inv_s = 1.0 / s;
+            let (inv_l1s, inv_l2s) = (inv_l1 * inv_s, inv_l2 * inv_s);
             let cos_rel = uq.dot(&uphi);
             let q = if ANGLES {
                 libm::atan2(uq.y, uq.x)
@@ -142,17 +148,17 @@ impl Data {
             };
             let er = perp(&r);
             // d(Pdot_i)/d(Xdot) = [I2 | E r]; project it on u(phi) and u(q).
-            let jq = RowVector3::new(uphi.x, uphi.y, uphi.dot(&er)) / (l1 * s);
-            let jphi = -RowVector3::new(uq.x, uq.y, uq.dot(&er)) / (l2 * s);
+            let jq = RowVector3::new(uphi.x, uphi.y, uphi.dot(&er)) * inv_l1s;
+            let jphi = RowVector3::new(uq.x, uq.y, uq.dot(&er)) * -inv_l2s;
             let tip_rate = v + er * w;
-            let qdot = uphi.dot(&tip_rate) / (l1 * s);
-            let phidot = -uq.dot(&tip_rate) / (l2 * s);
+            let qdot = uphi.dot(&tip_rate) * inv_l1s;
+            let phidot = -uq.dot(&tip_rate) * inv_l2s;
             // Tip acceleration with Xddot = 0 is the centripetal -thetadot^2 r.
             let tip_acc = -r * (w * w);
             let qddot_bias =
-                (uphi.dot(&tip_acc) + l1 * qdot * qdot * cos_rel + l2 * phidot * phidot) / (l1 * s);
+                (uphi.dot(&tip_acc) + l1 * qdot * qdot * cos_rel + l2 * phidot * phidot) * inv_l1s;
             let phiddot_bias =
-                -(uq.dot(&tip_acc) + l1 * qdot * qdot + l2 * phidot * phidot * cos_rel) / (l2 * s);
+                -(uq.dot(&tip_acc) + l1 * qdot * qdot + l2 * phidot * phidot * cos_rel) * inv_l2s;
             self.chains[i] = ChainState {
                 q,
                 crank_dir: uq,

@@ -14,7 +14,9 @@ use crate::types::Planar;
 
 /// u(a) = (cos a, sin a).
 pub(crate) fn unit(angle: f64) -> Planar {
-    Planar::new(libm::cos(angle), libm::sin(angle))
+    // One range reduction for both (bit-identical to separate cos and sin).
+    let (sin, cos) = libm::sincos(angle);
+    Planar::new(cos, sin)
 }
 
 /// The planar vector turned by +90 degrees (E v in the derivation).
