@@ -13,6 +13,7 @@ use nalgebra::{Matrix4x3, Vector4};
 use super::{perp, unit, wrap_angle};
 use crate::error::Error;
 use crate::params::Model;
+use crate::spd::{gram, Ldlt3};
 use crate::tolerances::{
     FK_MAX_ITERATIONS, FK_RESIDUAL_LIMIT, FK_STEP_TOLERANCE, SERIAL_SINGULARITY,
 };
@@ -92,14 +93,12 @@ pub fn forward_kinematics(
         iterations += 1;
         let (g, jac) = residual_and_jacobian(model, &elbows, &x);
         // Gauss-Newton on the normal equations (3 x 3, SPD away from parallel singularities).
-        let jtj = jac.transpose() * jac;
         let rhs = jac.transpose() * g;
-        let step = jtj
-            .cholesky()
+        let step = Ldlt3::new(&gram(&jac))
             .ok_or(Error::ParallelSingularity)?
             .solve(&rhs);
         x -= step;
-        last_step = libm::hypot(libm::hypot(step.x, step.y), step.z * ell);
+        last_step = step_length(&step, ell);
         if !last_step.is_finite() {
             break;
         }
@@ -147,7 +146,7 @@ pub fn forward_kinematics(
     let mut jm = InverseJacobian::zeros();
     for (i, (chain, transmission)) in model.chains.iter().zip(transmissions).enumerate() {
         let row = constraint_jacobian.row(i);
-        jm.set_row(i, &(row / (chain.crank.length * transmission)));
+        jm.set_row(i, &(row * (1.0 / (chain.crank.length * transmission))));
     }
     x.z = wrap_angle(x.z);
     Ok(FkSolution {
@@ -163,7 +162,7 @@ fn residual_and_jacobian(
     elbows: &[Planar; NUM_CHAINS],
     x: &Pose,
 ) -> (Vector4<f64>, Matrix4x3<f64>) {
-    let (s, c) = (libm::sin(x.z), libm::cos(x.z));
+    let (s, c) = libm::sincos(x.z);
     let mut g = Vector4::zeros();
     let mut jac = Matrix4x3::zeros();
     for i in 0..NUM_CHAINS {
@@ -174,7 +173,7 @@ fn residual_and_jacobian(
         let len = coupler.norm();
         g[i] = len - chain.coupler.length;
         let n = if len > 0.0 {
-            coupler / len
+            coupler * (1.0 / len)
         } else {
             Planar::zeros()
         };
@@ -183,4 +182,17 @@ fn residual_and_jacobian(
         jac[(i, 2)] = n.dot(&perp(&r));
     }
     (g, jac)
+}
+
+/// |(dx, dy, ell dtheta)| [m]. A square root of the sum of squares is exact to rounding where
+/// no square can overflow or underflow, which covers every step a converging solve takes;
+/// outside that range (a diverging or absurdly fine solve) `hypot` keeps the scaling.
+fn step_length(step: &Pose, ell: f64) -> f64 {
+    let (a, b, c) = (step.x, step.y, step.z * ell);
+    let sum = a * a + b * b + c * c;
+    if sum > 1e-280 && sum < 1e280 {
+        libm::sqrt(sum)
+    } else {
+        libm::hypot(libm::hypot(a, b), c)
+    }
 }
