@@ -29,7 +29,7 @@ use crate::error::Error;
 use crate::kinematics::perp;
 use crate::params::Model;
 use crate::spd::{gram, Ldlt3};
-use crate::types::{Joints, Planar, Pose, TaskMatrix, NUM_CHAINS};
+use crate::types::{Joints, Planar, Pose, NUM_CHAINS};
 
 /// Which terms of the paper's model to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,8 +71,14 @@ pub fn paper_torques(model: &Model, data: &Data, xddot: &Pose) -> Result<PaperTo
     let gvec = Planar::new(model.gravity[0], model.gravity[1]);
     let w = data.rate.z;
     let mp = model.plate.mass;
-    let mut m_i = TaskMatrix::from_diagonal(&Pose::new(mp, mp, model.plate.inertia));
-    let mut wrench_i = Pose::new(-mp * gvec.x, -mp * gvec.y, 0.0);
+    let acc = Planar::new(xddot.x, xddot.y);
+    let alpha = xddot.z;
+    // M_I Xddot + h_I + g_I summed body by body: the plate, then each tip mass.
+    let mut wrench_i = Pose::new(
+        mp * (acc.x - gvec.x),
+        mp * (acc.y - gvec.y),
+        model.plate.inertia * alpha,
+    );
     let mut wrench_3 = Pose::zeros();
     let mut tau2 = Joints::zeros();
     let qddot = data.joint_acceleration(xddot);
@@ -88,12 +94,13 @@ pub fn paper_torques(model: &Model, data: &Data, xddot: &Pose) -> Result<PaperTo
         let m2b = m2 * c2 / l2;
         let m2a = m2 - m2b;
 
-        // Tip mass, rigid with the plate at offset r.
+        // Tip mass, rigid with the plate at offset r: its acceleration a + alpha E r -
+        // thetadot^2 r less gravity, mapped by J_tip^T = [I2; (E r)^T]. (Forming
+        // J_tip^T J_tip as a matrix and multiplying by Xddot afterwards cost four times more.)
         let r = cs.tip_offset;
         let er = perp(&r);
-        let j_tip = nalgebra::Matrix2x3::new(1.0, 0.0, er.x, 0.0, 1.0, er.y);
-        m_i += j_tip.transpose() * j_tip * m2b;
-        wrench_i += j_tip.transpose() * (-r * (w * w) - gvec) * m2b;
+        let force = (acc + er * alpha - r * (w * w) - gvec) * m2b;
+        wrench_i += Pose::new(force.x, force.y, er.dot(&force));
 
         // Crank, rotor and elbow mass, in joint space.
         let m_ii = chain.crank.inertia + model.drive.rotor_inertia + m2a * l1 * l1;
@@ -105,7 +112,6 @@ pub fn paper_torques(model: &Model, data: &Data, xddot: &Pose) -> Result<PaperTo
         let phiddot = (cs.jphi * xddot)[0] + cs.phiddot_bias;
         wrench_3 += cs.jphi.transpose() * (d_inertia * phiddot);
     }
-    wrench_i += m_i * xddot;
     let jm = &data.jm;
     let chol = Ldlt3::new(&gram(jm)).ok_or(Error::ParallelSingularity)?;
     Ok(PaperTorques {
