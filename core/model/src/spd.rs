@@ -2,9 +2,9 @@
 //! that every real-time path solves with.
 //!
 //! Written out for the fixed size instead of nalgebra's generic Cholesky: an LDL^T factor
-//! needs no square root, its three pivots are inverted once, and a solve is 12 multiply-adds.
-//! In the plant's RK4 step (four mass-matrix solves) and the controller tick this halved the
-//! cost of the factorisations. Both factorisations have the same pivots (d_j = L_jj^2), so
+//! needs no square root, its three pivots are inverted once, and a solve is 12 multiply-adds,
+//! without the generic loops (the plant's RK4 step alone factorises four mass matrices).
+//! Both factorisations have the same pivots (d_j = L_jj^2), so
 //! [`Ldlt3::new`] refuses exactly the matrices that a Cholesky refuses: a pivot that is not
 //! strictly positive (or NaN) means the matrix is not positive definite.
 
@@ -25,33 +25,22 @@ impl Ldlt3 {
     /// Factorises `a`, reading only its lower triangle (as nalgebra's Cholesky does). `None`
     /// if `a` is not numerically positive definite (a pivot <= 0 or NaN).
     pub fn new(a: &TaskMatrix) -> Option<Self> {
-        let d0 = a[(0, 0)];
-        if !(d0 > 0.0) {
-            return None;
-        }
-        let inv_d0 = 1.0 / d0;
+        let inv_d0 = pivot_inverse(a[(0, 0)])?;
         // Row 1: a10 = l10 d0, a11 = l10^2 d0 + d1.
         let a10 = a[(1, 0)];
         let l10 = a10 * inv_d0;
-        let d1 = a[(1, 1)] - l10 * a10;
-        if !(d1 > 0.0) {
-            return None;
-        }
-        let inv_d1 = 1.0 / d1;
+        let inv_d1 = pivot_inverse(a[(1, 1)] - l10 * a10)?;
         // Row 2: a20 = l20 d0, a21 = l20 l10 d0 + l21 d1, a22 = l20^2 d0 + l21^2 d1 + d2.
         let a20 = a[(2, 0)];
         let l20 = a20 * inv_d0;
         let t21 = a[(2, 1)] - l20 * a10; // l21 d1
         let l21 = t21 * inv_d1;
-        let d2 = a[(2, 2)] - l20 * a20 - l21 * t21;
-        if !(d2 > 0.0) {
-            return None;
-        }
+        let inv_d2 = pivot_inverse(a[(2, 2)] - l20 * a20 - l21 * t21)?;
         Some(Ldlt3 {
             l10,
             l20,
             l21,
-            inv_d: [inv_d0, inv_d1, 1.0 / d2],
+            inv_d: [inv_d0, inv_d1, inv_d2],
         })
     }
 
@@ -65,6 +54,15 @@ impl Ldlt3 {
         let x1 = y1 * self.inv_d[1] - self.l21 * x2;
         let x0 = y0 * self.inv_d[0] - self.l10 * x1 - self.l20 * x2;
         Pose::new(x0, x1, x2)
+    }
+}
+
+/// 1 / d for a strictly positive pivot d; `None` for d <= 0 or NaN (not positive definite).
+fn pivot_inverse(d: f64) -> Option<f64> {
+    if d > 0.0 {
+        Some(1.0 / d)
+    } else {
+        None
     }
 }
 
