@@ -47,30 +47,28 @@ pub struct Instance<M: Model> {
     strings: Vec<CString>,
     /// Addresses of the snapshots this instance handed out and has not freed.
     pub(crate) snapshots: HashSet<usize>,
-    /// Row of each value reference in the variable table ([`NO_ROW`] where there is none):
-    /// every Get and Set looks up each reference, and masters call them every step.
-    rows: Vec<u16>,
+    /// Row and accessor family of each value reference in the variable table (`None` where
+    /// there is none): every Get and Set checks each reference, and masters call them every
+    /// step.
+    rows: Vec<Option<(u16, Access)>>,
 }
-
-/// Marks a value reference that names no variable in [`Instance::rows`].
-const NO_ROW: u16 = u16::MAX;
 
 /// Tables whose largest value reference is above this are searched instead of indexed.
 const MAX_INDEXED_VR: u32 = 1 << 14;
 
 /// The row of each value reference up to the largest, or empty if the references are too
 /// sparse for a dense index (or the table too long for u16 rows).
-fn index_rows(variables: &[Variable]) -> Vec<u16> {
+fn index_rows(variables: &[Variable]) -> Vec<Option<(u16, Access)>> {
     let Some(max) = variables.iter().map(|v| v.vr).max() else {
         return Vec::new();
     };
-    if max > MAX_INDEXED_VR || variables.len() >= usize::from(NO_ROW) {
+    if max > MAX_INDEXED_VR || u16::try_from(variables.len()).is_err() {
         return Vec::new();
     }
-    let mut rows = vec![NO_ROW; max as usize + 1];
+    let mut rows = vec![None; max as usize + 1];
     for (i, v) in variables.iter().enumerate() {
-        // In range: i < NO_ROW was checked above.
-        rows[v.vr as usize] = i as u16;
+        // In range: the table length fits u16 (checked above).
+        rows[v.vr as usize] = Some((i as u16, v.ty.access()));
     }
     rows
 }
@@ -250,10 +248,10 @@ impl<M: Model> Instance<M> {
         let found = if self.rows.is_empty() {
             M::INFO.variable(vr)
         } else {
-            self.rows
-                .get(vr as usize)
-                .filter(|&&row| row != NO_ROW)
-                .map(|&row| &M::INFO.variables[usize::from(row)])
+            match self.rows.get(vr as usize) {
+                Some(Some((row, _))) => Some(&M::INFO.variables[usize::from(*row)]),
+                _ => None,
+            }
         };
         let v = found.ok_or(CallError::UnknownValueReference { function, vr })?;
         if v.ty.access() != access {
@@ -265,6 +263,21 @@ impl<M: Model> Instance<M> {
             });
         }
         Ok(v)
+    }
+
+    /// That `vr` is a variable read with `access`: the index alone on the usual path, the
+    /// full lookup (with its error) otherwise.
+    #[inline]
+    fn check_gettable(
+        &self,
+        function: &'static str,
+        vr: u32,
+        access: Access,
+    ) -> Result<(), CallError> {
+        match self.rows.get(vr as usize) {
+            Some(Some((_, a))) if *a == access => Ok(()),
+            _ => self.lookup(function, vr, access).map(drop),
+        }
     }
 
     /// Checks every value reference of a set call before any value is written, so a
@@ -297,7 +310,7 @@ impl<M: Model> Instance<M> {
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<Status, CallError> {
         const F: &str = "fmi2GetReal";
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            self.lookup(F, *vr, Access::Real)?;
+            self.check_gettable(F, *vr, Access::Real)?;
             *out = self.model.get_real(*vr).map_err(Self::model_error(F))?;
         }
         Ok(Status::Ok)
@@ -307,7 +320,7 @@ impl<M: Model> Instance<M> {
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<Status, CallError> {
         const F: &str = "fmi2GetInteger";
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            self.lookup(F, *vr, Access::Integer)?;
+            self.check_gettable(F, *vr, Access::Integer)?;
             *out = self.model.get_integer(*vr).map_err(Self::model_error(F))?;
         }
         Ok(Status::Ok)
@@ -317,7 +330,7 @@ impl<M: Model> Instance<M> {
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<Status, CallError> {
         const F: &str = "fmi2GetBoolean";
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            self.lookup(F, *vr, Access::Boolean)?;
+            self.check_gettable(F, *vr, Access::Boolean)?;
             *out = self.model.get_boolean(*vr).map_err(Self::model_error(F))?;
         }
         Ok(Status::Ok)
@@ -328,7 +341,7 @@ impl<M: Model> Instance<M> {
         const F: &str = "fmi2GetString";
         let mut strings = Vec::with_capacity(vrs.len());
         for vr in vrs {
-            self.lookup(F, *vr, Access::String)?;
+            self.check_gettable(F, *vr, Access::String)?;
             let s = self.model.get_string(*vr).map_err(Self::model_error(F))?;
             strings.push(to_c_string(&s));
         }
