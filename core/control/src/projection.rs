@@ -6,6 +6,7 @@
 //! each other without moving the plate). Since Jm^T R = Jm^T, projecting keeps the wrench on
 //! the plate.
 
+use dualv_model::spd::{gram, Ldlt3};
 use dualv_model::{InverseJacobian, Joints};
 
 /// The projection of a torque vector, with what it removed.
@@ -22,7 +23,7 @@ pub struct Projected {
 #[derive(Clone, Copy, Debug)]
 pub struct Projector<'a> {
     jm: &'a InverseJacobian,
-    gram: nalgebra::Cholesky<f64, nalgebra::U3>,
+    gram: Ldlt3,
 }
 
 impl<'a> Projector<'a> {
@@ -30,7 +31,7 @@ impl<'a> Projector<'a> {
     pub fn new(jm: &'a InverseJacobian) -> Option<Self> {
         Some(Projector {
             jm,
-            gram: (jm.transpose() * jm).cholesky()?,
+            gram: Ldlt3::new(&gram(jm))?,
         })
     }
 
