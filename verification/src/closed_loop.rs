@@ -142,7 +142,7 @@ pub fn simulate(
 /// |n . tau| with n the unit vector spanning the null space of Jm^T (internal forces).
 ///
 /// n comes from the generalised cross product of Jm's three columns (n_i = (-1)^i times the
-/// 3 x 3 minor without row i), independently of the controller's Cholesky projector, so
+/// 3 x 3 minor without row i), independently of the controller's projector (an LDL^T solve), so
 /// that the check does not share its arithmetic with the code it checks.
 pub fn null_space_norm(jm: &InverseJacobian, tau: &Joints) -> f64 {
     let mut n = Joints::zeros();
