@@ -9,7 +9,7 @@ use core::fmt;
 
 use dualv_model::{dynamics, singularity_margins, Data, Model, Pose, NUM_CHAINS};
 
-use crate::program::Program;
+use crate::program::{Motion, Program, Segment};
 
 /// Thresholds of the feasibility check.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -169,7 +169,10 @@ pub struct SegmentSummary {
     pub worst_transmission: f64,
     /// Smallest singular value of the homogenised Jm [rad/m].
     pub worst_singular_value: f64,
-    /// Samples checked.
+    /// Instants covered: the start, every `Limits::step` after it and the end. A segment
+    /// whose state is constant by definition (a rest, a move to where it starts) is
+    /// evaluated once for all of them, so this is the number of instants vouched for, not
+    /// the number of model evaluations.
     pub samples: usize,
 }
 
@@ -248,6 +251,13 @@ impl fmt::Display for Report {
 }
 
 /// Samples `program` against `model` and reports every segment; never stops early.
+///
+/// The instants covered in a segment are its start, every multiple of `limits.step` after
+/// it and its end (the controller's ticks, and both ends exactly). Shortcuts that do not
+/// change the report (beyond rounding in the plate speed and acceleration peaks): a
+/// segment whose state cannot change (a rest, a move to where it starts) is evaluated once
+/// for all of its instants, and the joint angles, which no limit reads, are not computed.
+/// `tests/feasibility_shortcuts.rs` compares this with a plain evaluation of every instant.
 pub fn assess(program: &Program, model: &Model, limits: &Limits) -> Report {
     let mut report = Report {
         limits: *limits,
@@ -276,130 +286,194 @@ pub fn assess(program: &Program, model: &Model, limits: &Limits) -> Report {
     }
     let mut data = Data::new();
     for (i, seg) in program.segments().iter().enumerate() {
-        let mut summary = SegmentSummary {
+        let mut check = SegmentCheck {
             segment: i,
-            label: seg.label.clone(),
-            kind: seg.kind(),
-            start: seg.start_time,
-            duration: seg.duration,
-            peak_speed: 0.0,
-            peak_acceleration: 0.0,
-            peak_joint_speed: 0.0,
-            peak_joint_acceleration: 0.0,
-            peak_torque: 0.0,
-            peak_torque_time: seg.start_time,
-            worst_transmission: f64::INFINITY,
-            worst_singular_value: f64::INFINITY,
-            samples: 0,
+            seg,
+            summary: SegmentSummary {
+                segment: i,
+                label: seg.label.clone(),
+                kind: seg.kind(),
+                start: seg.start_time,
+                duration: seg.duration,
+                peak_speed: 0.0,
+                peak_acceleration: 0.0,
+                peak_joint_speed: 0.0,
+                peak_joint_acceleration: 0.0,
+                peak_torque: 0.0,
+                peak_torque_time: seg.start_time,
+                worst_transmission: f64::INFINITY,
+                worst_singular_value: f64::INFINITY,
+                samples: 0,
+            },
+            seen: [false; 6],
         };
-        // One violation per kind of limit per segment: the first in time.
-        let mut seen = [false; 6];
         let steps = (seg.duration / limits.step).ceil().max(1.0) as usize;
-        for k in 0..=steps {
-            let local = (k as f64 * limits.step).min(seg.duration);
-            let (state, _) = seg.state(local);
-            let time = seg.start_time + local;
-            summary.samples += 1;
-            summary.peak_speed = summary
-                .peak_speed
-                .max(libm::hypot(state.velocity.x, state.velocity.y));
-            summary.peak_acceleration = summary
-                .peak_acceleration
-                .max(libm::hypot(state.acceleration.x, state.acceleration.y));
-            let mut flag = |kind: usize, limit: Limit, report: &mut Report| {
-                if !seen[kind] {
-                    seen[kind] = true;
-                    report.violations.push(Violation {
-                        segment: i,
-                        label: seg.label.clone(),
-                        time,
-                        pose: state.pose,
-                        limit,
-                    });
-                }
-            };
-            if let Err(e) = data.update(model, &state.pose, &state.velocity) {
-                flag(0, Limit::Model(e), &mut report);
-                continue;
+        if state_is_constant(seg) {
+            // Every instant has the same state, and an evaluation depends on the state
+            // alone, so all would give the same values: the peaks and worst margins are
+            // those of the first, the peak torque (a strict maximum) is first reached there,
+            // and so is every violation (the first in time). One evaluation at the start
+            // stands for all steps + 1 instants.
+            check.check_instant(model, limits, &mut data, 0.0, &mut report);
+            check.summary.samples = steps + 1;
+        } else {
+            for k in 0..=steps {
+                let local = (k as f64 * limits.step).min(seg.duration);
+                check.check_instant(model, limits, &mut data, local, &mut report);
+                check.summary.samples += 1;
             }
-            let margins = singularity_margins(model, &data);
-            for c in 0..NUM_CHAINS {
-                let t = margins.transmission[c];
-                summary.worst_transmission = summary.worst_transmission.min(t);
-                if !at_least(t, limits.min_transmission) {
-                    flag(
-                        1,
-                        Limit::Transmission {
-                            chain: c,
-                            value: t,
-                            min: limits.min_transmission,
-                        },
-                        &mut report,
-                    );
-                }
+        }
+        report.summaries.push(check.summary);
+    }
+    report
+}
+
+/// Whether a segment's task state (pose, velocity, acceleration) is the same at every
+/// instant, whatever the timing, decided from its definition rather than from samples:
+/// a rest returns `TaskState::at_rest(pose)` for any time, and a move whose ends are equal
+/// has X_1 - X_0 = 0 exactly, so its pose is X_0 + 0 s = X_0 and its velocity and
+/// acceleration 0 * s' = 0 at every instant (its end returns `at_rest(to)`, the same
+/// pose). Shapes are never taken as constant.
+fn state_is_constant(seg: &Segment) -> bool {
+    match &seg.motion {
+        Motion::Rest { .. } => true,
+        Motion::Move(ptp) => ptp.from == ptp.to,
+        Motion::Shape { .. } => false,
+    }
+}
+
+/// The running check of one segment: its summary and which kinds of limit it has already
+/// reported (one violation per kind per segment: the first in time).
+struct SegmentCheck<'a> {
+    segment: usize,
+    seg: &'a Segment,
+    summary: SegmentSummary,
+    seen: [bool; 6],
+}
+
+impl SegmentCheck<'_> {
+    /// Checks the instant `local` [s] from the segment start and folds it into the summary
+    /// (without counting it: the caller knows how many instants it stands for).
+    fn check_instant(
+        &mut self,
+        model: &Model,
+        limits: &Limits,
+        data: &mut Data,
+        local: f64,
+        report: &mut Report,
+    ) {
+        let (state, _) = self.seg.state(local);
+        let time = self.seg.start_time + local;
+        let summary = &mut self.summary;
+        summary.peak_speed = summary
+            .peak_speed
+            .max(planar_norm(state.velocity.x, state.velocity.y));
+        summary.peak_acceleration = summary
+            .peak_acceleration
+            .max(planar_norm(state.acceleration.x, state.acceleration.y));
+        let (segment, seg, seen) = (self.segment, self.seg, &mut self.seen);
+        let mut flag = |kind: usize, limit: Limit, report: &mut Report| {
+            if !seen[kind] {
+                seen[kind] = true;
+                report.violations.push(Violation {
+                    segment,
+                    label: seg.label.clone(),
+                    time,
+                    pose: state.pose,
+                    limit,
+                });
             }
-            let sv = margins.min_singular_value;
-            summary.worst_singular_value = summary.worst_singular_value.min(sv);
-            if !at_least(sv, limits.min_singular_value) {
+        };
+        // Without the joint angles (four atan2, a tenth of the check): `update_motion` is
+        // `update` with q left stale, and nothing here reads q. The margins read the
+        // transmissions and Jm, the joint acceleration Jm and Jmdot Xdot, the inverse
+        // dynamics the crank and coupler directions, rates, velocity products and Jm.
+        if let Err(e) = data.update_motion(model, &state.pose, &state.velocity) {
+            flag(0, Limit::Model(e), report);
+            return;
+        }
+        let margins = singularity_margins(model, data);
+        for c in 0..NUM_CHAINS {
+            let t = margins.transmission[c];
+            summary.worst_transmission = summary.worst_transmission.min(t);
+            if !at_least(t, limits.min_transmission) {
                 flag(
-                    2,
-                    Limit::SingularValue {
-                        value: sv,
-                        min: limits.min_singular_value,
+                    1,
+                    Limit::Transmission {
+                        chain: c,
+                        value: t,
+                        min: limits.min_transmission,
                     },
-                    &mut report,
+                    report,
                 );
             }
-            let qddot = data.joint_acceleration(&state.acceleration);
-            for j in 0..NUM_CHAINS {
-                let w = data.qdot[j];
-                summary.peak_joint_speed = summary.peak_joint_speed.max(w.abs());
-                summary.peak_joint_acceleration =
-                    summary.peak_joint_acceleration.max(qddot[j].abs());
-                if !at_most(w.abs(), limits.joint_speed) {
-                    flag(
-                        3,
-                        Limit::JointSpeed {
-                            joint: j,
-                            value: w,
-                            max: limits.joint_speed,
-                        },
-                        &mut report,
-                    );
-                }
+        }
+        let sv = margins.min_singular_value;
+        summary.worst_singular_value = summary.worst_singular_value.min(sv);
+        if !at_least(sv, limits.min_singular_value) {
+            flag(
+                2,
+                Limit::SingularValue {
+                    value: sv,
+                    min: limits.min_singular_value,
+                },
+                report,
+            );
+        }
+        let qddot = data.joint_acceleration(&state.acceleration);
+        for j in 0..NUM_CHAINS {
+            let w = data.qdot[j];
+            summary.peak_joint_speed = summary.peak_joint_speed.max(w.abs());
+            summary.peak_joint_acceleration = summary.peak_joint_acceleration.max(qddot[j].abs());
+            if !at_most(w.abs(), limits.joint_speed) {
+                flag(
+                    3,
+                    Limit::JointSpeed {
+                        joint: j,
+                        value: w,
+                        max: limits.joint_speed,
+                    },
+                    report,
+                );
             }
-            match dynamics::inverse_dynamics(model, &data, &state.acceleration) {
-                Err(e) => flag(4, Limit::Model(e), &mut report),
-                Ok(tau) => {
-                    for j in 0..NUM_CHAINS {
-                        if tau[j].abs() > summary.peak_torque {
-                            summary.peak_torque = tau[j].abs();
-                            summary.peak_torque_time = time;
-                        }
-                        if !at_most(tau[j].abs(), limits.torque) {
-                            flag(
-                                5,
-                                Limit::Torque {
-                                    joint: j,
-                                    value: tau[j],
-                                    max: limits.torque,
-                                },
-                                &mut report,
-                            );
-                        }
+        }
+        match dynamics::inverse_dynamics(model, data, &state.acceleration) {
+            Err(e) => flag(4, Limit::Model(e), report),
+            Ok(tau) => {
+                for j in 0..NUM_CHAINS {
+                    if tau[j].abs() > summary.peak_torque {
+                        summary.peak_torque = tau[j].abs();
+                        summary.peak_torque_time = time;
+                    }
+                    if !at_most(tau[j].abs(), limits.torque) {
+                        flag(
+                            5,
+                            Limit::Torque {
+                                joint: j,
+                                value: tau[j],
+                                max: limits.torque,
+                            },
+                            report,
+                        );
                     }
                 }
             }
         }
-        report.summaries.push(summary);
     }
-    report
 }
 
 /// Samples `program` against `model`: the report if every limit holds, else the first
 /// violation (segment, time, pose, limit).
 pub fn check(program: &Program, model: &Model, limits: &Limits) -> Result<Report, Violation> {
     assess(program, model, limits).into_result()
+}
+
+/// |(x, y)| as sqrt(x^2 + y^2), within an ulp or two of `hypot` and without its
+/// overflow-avoiding scaling, which a plate speed or acceleration (< 1e150) never needs;
+/// two `hypot` per instant were 3% of the check.
+#[inline]
+fn planar_norm(x: f64, y: f64) -> f64 {
+    libm::sqrt(x * x + y * y)
 }
 
 /// `value <= max`, false for NaN (so that NaN counts as a violation).
