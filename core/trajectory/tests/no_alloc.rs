@@ -1,21 +1,33 @@
 //! Sampling a program (task space, and joint space through the model) does not allocate.
-//! A counting global allocator sees every heap allocation of this test binary; this binary
-//! holds a single test so that no other thread allocates meanwhile.
+//! A counting global allocator counts the heap allocations of the test's own thread: the
+//! test runner's main thread allocates while it waits (about 1 run in 100 saw "allocated 4
+//! times" when every thread was counted).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use dualv_model::{Data, Model};
 use dualv_trajectory::{Program, Timing};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
 
-// SAFETY: forwards to the system allocator unchanged; only counts the calls.
+fn count() {
+    ALLOCATIONS.with(|a| a.set(a.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|a| a.get())
+}
+
+// SAFETY: forwards to the system allocator unchanged; the counter only touches a
+// const-initialised thread-local, which does not allocate.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -24,7 +36,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -43,7 +55,7 @@ fn sampling_does_not_allocate() {
         Program::reference(Timing::TrapezoidC3 { blend: 0.1 }).unwrap(),
     ];
     let mut checksum = 0.0;
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     for p in &programs {
         let n = 20_000;
         for k in 0..=n {
@@ -55,7 +67,7 @@ fn sampling_does_not_allocate() {
             }
         }
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     assert!(checksum.is_finite());
     assert_eq!(
         after - before,
@@ -65,8 +77,8 @@ fn sampling_does_not_allocate() {
     );
 
     // The counter works: building a program allocates (so the assertion above can fail).
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     let p = Program::reference(Timing::PROPOSED).unwrap();
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > before);
+    assert!(allocations() > before);
     drop(p);
 }
