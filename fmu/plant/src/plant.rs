@@ -126,6 +126,8 @@ impl Plant {
         self.model = model;
         self.state = PlantState::at_rest(x);
         self.data = data;
+        // The integrator's workspace must never hold kinematics of another model.
+        self.stage.clone_from(&self.data);
         self.built = true;
         Ok(())
     }
@@ -164,6 +166,12 @@ impl Plant {
     /// The kinematic workspace at the current state (for tests).
     pub fn data(&self) -> &Data {
         &self.data
+    }
+
+    /// The integrator's workspace, which the next step's first stage reuses (for tests).
+    #[cfg(test)]
+    pub(crate) fn integrator_workspace(&self) -> &Data {
+        &self.stage
     }
 
     /// The mechanism in use (for tests).
@@ -336,7 +344,10 @@ impl FmiModel for Plant {
         self.check_margin(&self.stage)
             .map_err(|m| discard(time + step, m))?;
         self.state = state;
-        core::mem::swap(&mut self.data, &mut self.stage);
+        // A copy, not a swap: `stage` must keep the end state so that the next step's first
+        // RK4 stage reuses it (a swap left the state of one step before there, so the reuse
+        // never happened while the plate moved: one evaluation of the kinematics per step).
+        self.data.clone_from(&self.stage);
         Ok(())
     }
 

@@ -221,6 +221,27 @@ fn steps_are_the_shared_integrator_bit_for_bit() {
     );
 }
 
+/// Issue 6 (co-simulation speed): the step's first RK4 stage reuses the kinematics of the
+/// end of the previous step. A swap of the two workspaces left a stale one in place, so the
+/// reuse happened only at rest and every moving step paid one more kinematics update.
+#[test]
+fn regression_issue_6_first_stage_is_reused_while_the_plate_moves() {
+    let mut plant = initialized([0.0, 0.0, 0.0]);
+    let h = 1e-4;
+    for n in 0..100 {
+        set_tau(&mut plant, [3.0, -2.0, 1.0, 0.5]);
+        step(&mut plant, n as f64 * h, h).unwrap();
+        let pose = Pose::from([0, 1, 2].map(|i| plant.get_real(vr::X[i]).unwrap()));
+        let rate = Pose::from([0, 1, 2].map(|i| plant.get_real(vr::XDOT[i]).unwrap()));
+        assert!(
+            plant.integrator_workspace().holds(&pose, &rate),
+            "step {n}: the workspace does not hold the state the next step starts from"
+        );
+    }
+    let rate = Pose::from([0, 1, 2].map(|i| plant.get_real(vr::XDOT[i]).unwrap()));
+    assert!(rate.norm() > 1e-3, "the plate moved: {rate:?}");
+}
+
 #[test]
 fn leaving_the_workspace_is_discarded_and_leaves_the_state_unchanged() {
     let mut p = initialized([0.0; 3]);
