@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="DualVPlant"
-  guid="{804bc506-5da2-f13f-ebcb-2a5ea19793b6}"
+  guid="{04b4321e-9df4-0610-5c94-d0b7c8e57f27}"
   description="Dual-V planar 4-RRR manipulator: exact rigid-body dynamics driven by four joint torques"
   generationTool="dualv-fmi2 0.1.0"
   variableNamingConvention="structured"
@@ -159,7 +159,7 @@
       <Real unit="kg.m2" start="0.0"/>
     </ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="max_step" valueReference="120" description="Largest internal RK4 step: each doStep is split into ceil(h / max_step) equal steps" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="max_step" valueReference="120" description="Largest internal RK4 step: each doStep is split into ceil(h / max_step) equal steps (a step up to 1 ppm longer, as rounding of the time grid makes them, is one)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.0001"/>
     </ScalarVariable>
     <!-- index 27 -->

@@ -148,10 +148,10 @@ impl Plant {
         Ok(())
     }
 
-    /// The number of equal sub-steps for a communication step `h`.
+    /// The number of equal sub-steps for a communication step `h`: steps up to
+    /// [`SUBSTEP_SLACK`] longer than `max_step` take one.
     pub fn substeps(h: f64, max_step: f64) -> u64 {
-        // The small slack keeps h = max_step (up to rounding) at one sub-step.
-        let n = (h / max_step * (1.0 - 1e-12)).ceil();
+        let n = (h / max_step * (1.0 - SUBSTEP_SLACK)).ceil();
         if n < 1.0 {
             1
         } else {
@@ -179,6 +179,13 @@ impl Plant {
         &self.model
     }
 }
+
+/// Relative slack of [`Plant::substeps`]. A master steps by h_n = t_(n+1) - t_n on the grid
+/// t_n = t_0 + n h, which differs from h by up to an ulp of t: 2e-16 t / h relative, 3e-11
+/// at t = 14.5 s for h = 100 us (a slack of 1e-12 split a fifth of the reference
+/// experiment's steps in two). 1e-6 covers t up to about 4e5 s at that step; a sub-step
+/// 1 ppm longer than max_step changes nothing of the accuracy max_step stands for.
+const SUBSTEP_SLACK: f64 = 1e-6;
 
 fn discard(time: f64, e: impl core::fmt::Display) -> ModelFailure {
     ModelFailure::Discard {

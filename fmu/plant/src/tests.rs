@@ -179,6 +179,23 @@ fn one_big_step_agrees_with_many_small_ones() {
     assert_eq!(Plant::substeps(1e-5, 1e-4), 1);
 }
 
+/// Issue 6 (co-simulation speed): a master's step h_n = t_(n+1) - t_n on the grid
+/// t_n = n h is h only up to an ulp of t; on the reference experiment a fifth of the steps
+/// came out above max_step by more than the old slack and were split in two sub-steps.
+#[test]
+fn regression_issue_6_grid_steps_take_one_substep() {
+    let h = 1e-4;
+    for n in (0..10_000_000u64).step_by(997) {
+        let (t0, t1) = (n as f64 * h, (n + 1) as f64 * h);
+        assert_eq!(
+            Plant::substeps(t1 - t0, h),
+            1,
+            "t = {t0} s, step {:e}",
+            t1 - t0
+        );
+    }
+}
+
 /// The FMU is the simulated robot of the Rust closed-loop tests: its steps reproduce
 /// `dualv_model::simulation::integrate` bit for bit (3 sub-steps of 100 us per 300 us step,
 /// torques changing every step).
