@@ -346,6 +346,24 @@ impl ControllerFmu {
         Ok(matches!(self.current()?.status(), Status::Faulted(_)))
     }
 
+    /// A Real output as the tracker's last tick computed it; `None` for the variables that
+    /// are not tick outputs.
+    fn tick_real(tracker: &Tracker, r: u32) -> Option<f64> {
+        let o = tracker.controller().output();
+        let i = |base: u32| (r - base) as usize;
+        Some(match r {
+            11..=14 => o.torque[i(11)],
+            21..=24 => o.q_desired[i(21)],
+            31..=33 => o.reference.pose[i(31)],
+            41..=43 => o.reference.velocity[i(41)],
+            51..=53 => o.reference.acceleration[i(51)],
+            61..=63 => o.pose_estimate[i(61)],
+            vr::TAU_INTERNAL => o.internal_before,
+            vr::LAMBDA => tracker.sample().lambda,
+            _ => return None,
+        })
+    }
+
     fn not_ready() -> ModelFailure {
         fail("the controller could not be started")
     }
@@ -392,6 +410,15 @@ impl FmiModel for ControllerFmu {
         if let Some(v) = param {
             return Ok(v);
         }
+        // The usual case once q is set: the tick of this point has run and holds every
+        // output (a master reads them one at a time, every step).
+        if let Some(running) = &self.running {
+            if running.before_evaluation.is_some() {
+                if let Some(v) = Self::tick_real(&running.committed, r) {
+                    return Ok(v);
+                }
+            }
+        }
         let i = |base: u32| (r - base) as usize;
         if matches!(r, 21..=24) {
             return Ok(self.desired_joints()?[i(21)]);
@@ -405,14 +432,8 @@ impl FmiModel for ControllerFmu {
                 _ => lambda,
             });
         }
-        // By reference: a master reads these one at a time, every step.
-        let o = self.current()?.controller().output();
-        Ok(match r {
-            11..=14 => o.torque[i(11)],
-            61..=63 => o.pose_estimate[i(61)],
-            vr::TAU_INTERNAL => o.internal_before,
-            _ => return Err(fail(format!("no Real with value reference {r}"))),
-        })
+        Self::tick_real(self.current()?, r)
+            .ok_or_else(|| fail(format!("no Real with value reference {r}")))
     }
 
     fn set_real(&mut self, r: u32, value: f64) -> Result<(), ModelFailure> {
