@@ -24,6 +24,14 @@ use crate::snapshot::FilterHistory;
 /// Damping of the filter's prototype (Butterworth).
 pub const FILTER_DAMPING: f64 = core::f64::consts::FRAC_1_SQRT_2;
 
+/// Rate estimates smaller than this [rad/s] are set to exactly zero. Once the measured
+/// angles stop changing, the filter's outputs decay geometrically (by about 0.84 per tick
+/// at 400 Hz and 10 kHz) and, without this floor, become subnormal floats within ~4,000
+/// ticks, whose arithmetic takes microcode assists on x86: over the last 4 s of the
+/// reference co-simulation (the robot holding still) they cost a quarter of its time,
+/// and on the drive they would be a latency hazard. 1e-200 rad/s is zero for any purpose.
+pub const RATE_FLOOR: f64 = 1e-200;
+
 /// A bank of four filtered differentiators, one per joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FilteredDifferentiator {
@@ -77,7 +85,8 @@ impl FilteredDifferentiator {
         let mut y = Joints::zeros();
         for j in 0..4 {
             let dx = wrap_angle(x[j] - self.inputs[1][j]);
-            y[j] = self.b0 * dx - self.a1 * self.outputs[0][j] - self.a2 * self.outputs[1][j];
+            let v = self.b0 * dx - self.a1 * self.outputs[0][j] - self.a2 * self.outputs[1][j];
+            y[j] = if v.abs() < RATE_FLOOR { 0.0 } else { v };
         }
         self.inputs = [*x, self.inputs[0]];
         self.outputs = [y, self.outputs[0]];
@@ -143,6 +152,31 @@ mod tests {
             (ratio - core::f64::consts::FRAC_1_SQRT_2).abs() < 0.01,
             "ratio {ratio}"
         );
+    }
+
+    /// Issue 6 (co-simulation speed): once the input holds still, the decaying outputs reach
+    /// exactly zero without passing through subnormal floats (which stalled the closed loop
+    /// at rest).
+    #[test]
+    fn regression_issue_6_outputs_at_rest_never_turn_subnormal() {
+        let h = 1e-4;
+        let mut f = FilteredDifferentiator::new(400.0, h);
+        let slope = Joints::new(1.0, -2.0, 0.5, 3.0);
+        for k in 0..1000 {
+            f.update(&(slope * (k as f64 * h)));
+        }
+        let held = slope * (1000.0 * h);
+        let mut zero_from = None;
+        // Without the floor the outputs pass 1e-308 after ~4,000 ticks of rest.
+        for k in 0..8000 {
+            let y = f.update(&held);
+            assert!(!y.iter().any(|v| v.is_subnormal()), "tick {k}: {y:?}");
+            if zero_from.is_none() && y == Joints::zeros() {
+                zero_from = Some(k);
+            }
+        }
+        assert!(zero_from.is_some_and(|k| k < 8000), "{:?}", f.rate());
+        assert_eq!(f.rate(), Joints::zeros());
     }
 
     /// An angle crossing +-pi does not produce a spike.
