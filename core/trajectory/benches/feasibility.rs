@@ -19,7 +19,7 @@ fn feasibility_check(c: &mut Criterion) {
     let model = Model::dual_v();
     let limits = Limits::for_model(&model);
     let mut group = c.benchmark_group("check");
-    // 14.5 s of program per iteration: few samples are enough.
+    // 10.5 s of program (105,015 instants) per iteration: few samples are enough.
     group.sample_size(10);
     for (name, timing) in [
         ("classical", Timing::Classical),
