@@ -873,3 +873,39 @@ impl Drop for Instance {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Positions, Space, MAX_DENSE_VR};
+
+    /// The dense tables give what a binary search gives, and a list with one large value
+    /// reference falls back to the search for all of it.
+    #[test]
+    fn dense_and_searched_positions_agree() {
+        let small = vec![
+            (Space::Real, 1),
+            (Space::Real, 7),
+            (Space::Integer, 1),
+            (Space::Boolean, 3),
+        ];
+        let mut sparse = small.clone();
+        sparse.push((Space::String, MAX_DENSE_VR + 1));
+        let (dense, searched) = (
+            Positions::new(small.clone()),
+            Positions::new(sparse.clone()),
+        );
+        assert!(dense.dense.iter().any(|t| !t.is_empty()));
+        assert!(searched.dense.iter().all(Vec::is_empty));
+        let refs = (0..12).chain([MAX_DENSE_VR, MAX_DENSE_VR + 1, u32::MAX]);
+        for space in [Space::Real, Space::Integer, Space::Boolean, Space::String] {
+            for r in refs.clone() {
+                assert_eq!(dense.find(space, r), small.binary_search(&(space, r)).ok());
+                assert_eq!(
+                    searched.find(space, r),
+                    sparse.binary_search(&(space, r)).ok()
+                );
+            }
+        }
+        assert_eq!(Positions::new(Vec::new()).find(Space::Real, 0), None);
+    }
+}
