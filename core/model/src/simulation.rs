@@ -11,6 +11,7 @@ use crate::data::Data;
 use crate::dynamics::forward_dynamics;
 use crate::error::Error;
 use crate::params::Model;
+use crate::tolerances::SUBSTEP_SLACK;
 use crate::types::{Joints, Pose};
 
 /// Plate pose and rate.
@@ -78,8 +79,20 @@ pub fn rk4_step(
     Ok(next)
 }
 
+/// The number of equal RK4 steps for `duration` [s] with steps no longer than `max_step` [s]
+/// (at least one); a duration up to [`SUBSTEP_SLACK`] over a multiple of `max_step`, as the
+/// rounding of a time grid makes them, takes no extra step.
+pub fn substeps(duration: f64, max_step: f64) -> usize {
+    let n = libm::ceil(duration / max_step * (1.0 - SUBSTEP_SLACK));
+    if n < 1.0 {
+        1
+    } else {
+        n as usize
+    }
+}
+
 /// Integrates over `duration` [s] under constant `tau` [N m] in equal RK4 steps no longer
-/// than `max_step` [s]; returns the number of steps taken.
+/// than `max_step` [s] ([`substeps`] of them); returns the number of steps taken.
 pub fn integrate(
     model: &Model,
     data: &mut Data,
@@ -93,7 +106,7 @@ pub fn integrate(
             what: "integration duration or step",
         });
     }
-    let steps = libm::ceil(duration / max_step).max(1.0) as usize;
+    let steps = substeps(duration, max_step);
     let h = duration / steps as f64;
     for _ in 0..steps {
         *state = rk4_step(model, data, state, tau, h)?;

@@ -7,7 +7,7 @@ use dualv_fmi2::{
     CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
     StateReader, StateWriter,
 };
-use dualv_model::simulation::{rk4_step, PlantState};
+use dualv_model::simulation::{rk4_step, substeps, PlantState};
 use dualv_model::{Data, Error as ModelError, Joints, Model, Pose};
 
 use crate::variables::{
@@ -148,17 +148,6 @@ impl Plant {
         Ok(())
     }
 
-    /// The number of equal sub-steps for a communication step `h`: steps up to
-    /// [`SUBSTEP_SLACK`] longer than `max_step` take one.
-    pub fn substeps(h: f64, max_step: f64) -> u64 {
-        let n = (h / max_step * (1.0 - SUBSTEP_SLACK)).ceil();
-        if n < 1.0 {
-            1
-        } else {
-            n as u64
-        }
-    }
-
     fn output_state(&mut self) -> Result<(), ModelFailure> {
         self.build()
     }
@@ -179,13 +168,6 @@ impl Plant {
         &self.model
     }
 }
-
-/// Relative slack of [`Plant::substeps`]. A master steps by h_n = t_(n+1) - t_n on the grid
-/// t_n = t_0 + n h, which differs from h by up to an ulp of t: 2e-16 t / h relative, 3e-11
-/// at t = 14.5 s for h = 100 us (a slack of 1e-12 split a fifth of the reference
-/// experiment's steps in two). 1e-6 covers t up to about 4e5 s at that step; a sub-step
-/// 1 ppm longer than max_step changes nothing of the accuracy max_step stands for.
-const SUBSTEP_SLACK: f64 = 1e-6;
 
 fn discard(time: f64, e: impl core::fmt::Display) -> ModelFailure {
     ModelFailure::Discard {
@@ -323,14 +305,14 @@ impl FmiModel for Plant {
                 self.state.pose.y,
                 self.state.pose.z,
                 self.data.q.as_slice(),
-                Plant::substeps(1e-4, self.params.max_step)
+                substeps(1e-4, self.params.max_step)
             ));
         }
         Ok(())
     }
 
     fn do_step(&mut self, time: f64, step: f64, _log: &mut Log<'_>) -> Result<(), ModelFailure> {
-        let n = Plant::substeps(step, self.params.max_step);
+        let n = substeps(step, self.params.max_step);
         let dt = step / n as f64;
         // The shared integrator works in `stage`; `state` and `data` change only once the
         // whole step is good, so a discarded step leaves the outputs at its start.

@@ -5,7 +5,7 @@ use std::path::Path;
 use dualv_fmi2::conformance::{check_generated_file, compare, start_value_problems};
 use dualv_fmi2::logging::Logger;
 use dualv_fmi2::{xml, Environment, Experiment, Log, Model as FmiModel, ModelFailure};
-use dualv_model::simulation::{integrate, PlantState};
+use dualv_model::simulation::{integrate, substeps, PlantState};
 use dualv_model::{dynamics, inverse_kinematics, Data, Joints, Pose};
 
 use crate::plant::Plant;
@@ -173,10 +173,10 @@ fn one_big_step_agrees_with_many_small_ones() {
         let (xa, xb) = (a.get_real(vr::X[i]).unwrap(), b.get_real(vr::X[i]).unwrap());
         assert!((xa - xb).abs() < 1e-12, "{xa} vs {xb}");
     }
-    assert_eq!(Plant::substeps(1e-4, 1e-4), 1);
-    assert_eq!(Plant::substeps(1e-2, 1e-4), 100);
-    assert_eq!(Plant::substeps(1.5e-4, 1e-4), 2);
-    assert_eq!(Plant::substeps(1e-5, 1e-4), 1);
+    assert_eq!(substeps(1e-4, 1e-4), 1);
+    assert_eq!(substeps(1e-2, 1e-4), 100);
+    assert_eq!(substeps(1.5e-4, 1e-4), 2);
+    assert_eq!(substeps(1e-5, 1e-4), 1);
 }
 
 /// Issue 6 (co-simulation speed): a master's step h_n = t_(n+1) - t_n on the grid
@@ -187,12 +187,7 @@ fn regression_issue_6_grid_steps_take_one_substep() {
     let h = 1e-4;
     for n in (0..10_000_000u64).step_by(997) {
         let (t0, t1) = (n as f64 * h, (n + 1) as f64 * h);
-        assert_eq!(
-            Plant::substeps(t1 - t0, h),
-            1,
-            "t = {t0} s, step {:e}",
-            t1 - t0
-        );
+        assert_eq!(substeps(t1 - t0, h), 1, "t = {t0} s, step {:e}", t1 - t0);
     }
 }
 
