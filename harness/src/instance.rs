@@ -44,40 +44,47 @@ const MAX_DENSE_VR: u32 = 1 << 16;
 /// Where each (space, value reference) of a sorted list is: a dense table per space when
 /// the references are small (the usual case; masters look them up at every Get and Set of
 /// every step), else a binary search.
-#[derive(Debug, Default)]
-struct Positions {
-    sorted: Vec<(Space, u32)>,
-    /// Per space, position + 1 by value reference (0: not in the list); empty if sparse.
-    dense: [Vec<u32>; 4],
+#[derive(Debug)]
+enum Positions {
+    /// Per space, position + 1 by value reference (0: not in the list).
+    Dense([Vec<u32>; 4]),
+    /// The list itself, searched.
+    Sorted(Vec<(Space, u32)>),
+}
+
+impl Default for Positions {
+    fn default() -> Self {
+        Positions::Sorted(Vec::new())
+    }
 }
 
 impl Positions {
     /// `sorted` must be sorted and free of duplicates.
     fn new(sorted: Vec<(Space, u32)>) -> Self {
-        let mut dense: [Vec<u32>; 4] = Default::default();
         let small = sorted.iter().all(|&(_, r)| r <= MAX_DENSE_VR);
-        if small && u32::try_from(sorted.len()).is_ok() {
-            for (i, &(space, r)) in sorted.iter().enumerate() {
-                let table = &mut dense[space as usize];
-                if table.len() <= r as usize {
-                    table.resize(r as usize + 1, 0);
-                }
-                // Fits: the length was checked above.
-                table[r as usize] = i as u32 + 1;
-            }
+        if !small || u32::try_from(sorted.len()).is_err() {
+            return Positions::Sorted(sorted);
         }
-        Positions { sorted, dense }
+        let mut dense: [Vec<u32>; 4] = Default::default();
+        for (i, &(space, r)) in sorted.iter().enumerate() {
+            let table = &mut dense[space as usize];
+            if table.len() <= r as usize {
+                table.resize(r as usize + 1, 0);
+            }
+            // Fits: the length was checked above.
+            table[r as usize] = i as u32 + 1;
+        }
+        Positions::Dense(dense)
     }
 
     fn find(&self, space: Space, r: u32) -> Option<usize> {
-        let table = &self.dense[space as usize];
-        if !table.is_empty() || self.sorted.is_empty() {
-            return match table.get(r as usize) {
+        match self {
+            Positions::Dense(dense) => match dense[space as usize].get(r as usize) {
                 Some(&p) if p > 0 => Some(p as usize - 1),
                 _ => None,
-            };
+            },
+            Positions::Sorted(sorted) => sorted.binary_search(&(space, r)).ok(),
         }
-        self.sorted.binary_search(&(space, r)).ok()
     }
 }
 
@@ -894,8 +901,8 @@ mod tests {
             Positions::new(small.clone()),
             Positions::new(sparse.clone()),
         );
-        assert!(dense.dense.iter().any(|t| !t.is_empty()));
-        assert!(searched.dense.iter().all(Vec::is_empty));
+        assert!(matches!(dense, Positions::Dense(_)));
+        assert!(matches!(searched, Positions::Sorted(_)));
         let refs = (0..12).chain([MAX_DENSE_VR, MAX_DENSE_VR + 1, u32::MAX]);
         for space in [Space::Real, Space::Integer, Space::Boolean, Space::String] {
             for r in refs.clone() {
