@@ -123,36 +123,151 @@ impl Grid {
     }
 }
 
-/// A connected Real input's source: store slot, factor, offset (unit conversion).
-type RealSource = (usize, f64, f64);
+/// A connected input's source: store slot, factor, offset (the unit conversion, applied to
+/// Reals only).
+type Source = (usize, f64, f64);
 
-/// Batched reads of one instance's outputs into the value store: value references, store
-/// slots, and a buffer, per base type (preallocated, reused every step).
+/// A base type as the master moves it: through the f64 value store, with the instance's
+/// batched Get and Set of that type.
+trait Exchanged: Copy + Default {
+    fn to_store(self) -> f64;
+    fn from_store(value: f64, factor: f64, offset: f64) -> Self;
+    fn get(instance: &mut Instance, refs: &[u32], values: &mut [Self]) -> Result<()>;
+    fn set(instance: &mut Instance, refs: &[u32], values: &[Self]) -> Result<()>;
+}
+
+impl Exchanged for f64 {
+    fn to_store(self) -> f64 {
+        self
+    }
+    fn from_store(value: f64, factor: f64, offset: f64) -> Self {
+        factor * value + offset
+    }
+    fn get(instance: &mut Instance, refs: &[u32], values: &mut [Self]) -> Result<()> {
+        instance.get_real(refs, values)
+    }
+    fn set(instance: &mut Instance, refs: &[u32], values: &[Self]) -> Result<()> {
+        instance.set_real(refs, values)
+    }
+}
+
+impl Exchanged for i32 {
+    fn to_store(self) -> f64 {
+        f64::from(self)
+    }
+    fn from_store(value: f64, _: f64, _: f64) -> Self {
+        value as i32
+    }
+    fn get(instance: &mut Instance, refs: &[u32], values: &mut [Self]) -> Result<()> {
+        instance.get_integer(refs, values)
+    }
+    fn set(instance: &mut Instance, refs: &[u32], values: &[Self]) -> Result<()> {
+        instance.set_integer(refs, values)
+    }
+}
+
+impl Exchanged for bool {
+    fn to_store(self) -> f64 {
+        if self {
+            1.0
+        } else {
+            0.0
+        }
+    }
+    fn from_store(value: f64, _: f64, _: f64) -> Self {
+        value != 0.0
+    }
+    fn get(instance: &mut Instance, refs: &[u32], values: &mut [Self]) -> Result<()> {
+        instance.get_boolean(refs, values)
+    }
+    fn set(instance: &mut Instance, refs: &[u32], values: &[Self]) -> Result<()> {
+        instance.set_boolean(refs, values)
+    }
+}
+
+/// One batched transfer of one base type: value references, what each is read into or
+/// written from (`L`: a store slot for reads, a [`Source`] for writes), and a buffer
+/// (preallocated, reused every step).
+struct Batch<T, L> {
+    refs: Vec<u32>,
+    links: Vec<L>,
+    buf: Vec<T>,
+}
+
+impl<T, L> Default for Batch<T, L> {
+    fn default() -> Self {
+        Batch {
+            refs: Vec::new(),
+            links: Vec::new(),
+            buf: Vec::new(),
+        }
+    }
+}
+
+impl<T: Exchanged, L> Batch<T, L> {
+    fn push(&mut self, vr: u32, link: L) {
+        self.refs.push(vr);
+        self.links.push(link);
+        self.buf.push(T::default());
+    }
+}
+
+impl<T: Exchanged> Batch<T, usize> {
+    /// Reads the outputs into their store slots.
+    fn get(
+        &mut self,
+        instance: &mut Instance,
+        store: &mut [f64],
+        known: &mut [bool],
+    ) -> Result<()> {
+        if self.refs.is_empty() {
+            return Ok(());
+        }
+        T::get(instance, &self.refs, &mut self.buf)?;
+        for (s, v) in self.links.iter().zip(&self.buf) {
+            store[*s] = v.to_store();
+            known[*s] = true;
+        }
+        Ok(())
+    }
+}
+
+impl<T: Exchanged> Batch<T, Source> {
+    /// Sets the inputs whose sources are known (all of them after the first exchange); an
+    /// input whose source is not yet known keeps its own start value.
+    fn set(&mut self, instance: &mut Instance, store: &[f64], known: &[bool]) -> Result<()> {
+        if self.refs.is_empty() {
+            return Ok(());
+        }
+        for (b, (s, factor, offset)) in self.buf.iter_mut().zip(&self.links) {
+            *b = T::from_store(store[*s], *factor, *offset);
+        }
+        if self.links.iter().all(|x| known[x.0]) {
+            return T::set(instance, &self.refs, &self.buf);
+        }
+        for ((r, x), b) in self.refs.iter().zip(&self.links).zip(&self.buf) {
+            if known[x.0] {
+                T::set(instance, &[*r], &[*b])?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Batched reads of one instance's outputs into the value store, per base type.
 #[derive(Default)]
 struct Gets {
-    real: (Vec<u32>, Vec<usize>, Vec<f64>),
-    integer: (Vec<u32>, Vec<usize>, Vec<i32>),
-    boolean: (Vec<u32>, Vec<usize>, Vec<bool>),
+    real: Batch<f64, usize>,
+    integer: Batch<i32, usize>,
+    boolean: Batch<bool, usize>,
 }
 
 impl Gets {
     fn push(&mut self, base_type: BaseType, vr: u32, slot: usize) {
         match base_type {
-            BaseType::Real => {
-                self.real.0.push(vr);
-                self.real.1.push(slot);
-                self.real.2.push(0.0);
-            }
-            BaseType::Integer | BaseType::Enumeration => {
-                self.integer.0.push(vr);
-                self.integer.1.push(slot);
-                self.integer.2.push(0);
-            }
-            BaseType::Boolean => {
-                self.boolean.0.push(vr);
-                self.boolean.1.push(slot);
-                self.boolean.2.push(false);
-            }
+            BaseType::Real => self.real.push(vr, slot),
+            BaseType::Integer | BaseType::Enumeration => self.integer.push(vr, slot),
+            BaseType::Boolean => self.boolean.push(vr, slot),
             BaseType::String => {}
         }
     }
@@ -163,114 +278,34 @@ impl Gets {
         store: &mut [f64],
         known: &mut [bool],
     ) -> Result<()> {
-        let (refs, slots, buf) = &mut self.real;
-        if !refs.is_empty() {
-            instance.get_real(refs, buf)?;
-            for (s, v) in slots.iter().zip(buf.iter()) {
-                store[*s] = *v;
-                known[*s] = true;
-            }
-        }
-        let (refs, slots, buf) = &mut self.integer;
-        if !refs.is_empty() {
-            instance.get_integer(refs, buf)?;
-            for (s, v) in slots.iter().zip(buf.iter()) {
-                store[*s] = f64::from(*v);
-                known[*s] = true;
-            }
-        }
-        let (refs, slots, buf) = &mut self.boolean;
-        if !refs.is_empty() {
-            instance.get_boolean(refs, buf)?;
-            for (s, v) in slots.iter().zip(buf.iter()) {
-                store[*s] = if *v { 1.0 } else { 0.0 };
-                known[*s] = true;
-            }
-        }
-        Ok(())
+        self.real.get(instance, store, known)?;
+        self.integer.get(instance, store, known)?;
+        self.boolean.get(instance, store, known)
     }
 }
 
-/// Batched writes of one instance's connected inputs from the value store.
+/// Batched writes of one instance's connected inputs from the value store, per base type.
 #[derive(Default)]
 struct Sets {
-    /// (value reference, source slot, factor, offset).
-    real: (Vec<u32>, Vec<RealSource>, Vec<f64>),
-    integer: (Vec<u32>, Vec<usize>, Vec<i32>),
-    boolean: (Vec<u32>, Vec<usize>, Vec<bool>),
+    real: Batch<f64, Source>,
+    integer: Batch<i32, Source>,
+    boolean: Batch<bool, Source>,
 }
 
 impl Sets {
-    fn push(&mut self, base_type: BaseType, vr: u32, source: RealSource) {
+    fn push(&mut self, base_type: BaseType, vr: u32, source: Source) {
         match base_type {
-            BaseType::Real => {
-                self.real.0.push(vr);
-                self.real.1.push(source);
-                self.real.2.push(0.0);
-            }
-            BaseType::Integer | BaseType::Enumeration => {
-                self.integer.0.push(vr);
-                self.integer.1.push(source.0);
-                self.integer.2.push(0);
-            }
-            BaseType::Boolean => {
-                self.boolean.0.push(vr);
-                self.boolean.1.push(source.0);
-                self.boolean.2.push(false);
-            }
+            BaseType::Real => self.real.push(vr, source),
+            BaseType::Integer | BaseType::Enumeration => self.integer.push(vr, source),
+            BaseType::Boolean => self.boolean.push(vr, source),
             BaseType::String => {}
         }
     }
 
-    /// Sets the connected inputs whose sources are known (all of them after the first
-    /// exchange); an input whose source is not yet known keeps its own start value.
     fn run(&mut self, instance: &mut Instance, store: &[f64], known: &[bool]) -> Result<()> {
-        let (refs, sources, buf) = &mut self.real;
-        if !refs.is_empty() {
-            for (b, (s, factor, offset)) in buf.iter_mut().zip(sources.iter()) {
-                *b = factor * store[*s] + offset;
-            }
-            if sources.iter().all(|x| known[x.0]) {
-                instance.set_real(refs, buf)?;
-            } else {
-                for ((r, x), b) in refs.iter().zip(sources.iter()).zip(buf.iter()) {
-                    if known[x.0] {
-                        instance.set_real(&[*r], &[*b])?;
-                    }
-                }
-            }
-        }
-        let (refs, sources, buf) = &mut self.integer;
-        if !refs.is_empty() {
-            for (b, s) in buf.iter_mut().zip(sources.iter()) {
-                *b = store[*s] as i32;
-            }
-            if sources.iter().all(|s| known[*s]) {
-                instance.set_integer(refs, buf)?;
-            } else {
-                for ((r, s), b) in refs.iter().zip(sources.iter()).zip(buf.iter()) {
-                    if known[*s] {
-                        instance.set_integer(&[*r], &[*b])?;
-                    }
-                }
-            }
-        }
-        let (refs, sources, buf) = &mut self.boolean;
-        if !refs.is_empty() {
-            for (b, s) in buf.iter_mut().zip(sources.iter()) {
-                *b = store[*s] != 0.0;
-            }
-            if sources.iter().all(|s| known[*s]) {
-                instance.set_boolean(refs, buf)?;
-            } else {
-                for ((r, s), b) in refs.iter().zip(sources.iter()).zip(buf.iter()) {
-                    if known[*s] {
-                        instance.set_boolean(&[*r], &[*b])?;
-                    }
-                }
-            }
-        }
-        Ok(())
+        self.real.set(instance, store, known)?;
+        self.integer.set(instance, store, known)?;
+        self.boolean.set(instance, store, known)
     }
 }
 
