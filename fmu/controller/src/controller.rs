@@ -2,16 +2,14 @@
 
 use std::path::{Path, PathBuf};
 
-use dualv_control::{
-    Controller, ControllerConfig, Feedforward, Reference, Status, Tracker, TrackerState,
-};
+use dualv_control::{Controller, ControllerConfig, Feedforward, Status, Tracker, TrackerState};
 use dualv_fmi2::{
     CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
     StateReader, StateWriter,
 };
 use dualv_model::{Data, Joints, Model};
 use dualv_trajectory::feasibility::{check, Limits};
-use dualv_trajectory::{Program, ProgramSpec, Timing};
+use dualv_trajectory::{Program, ProgramSpec, Sample, Timing};
 
 use crate::variables::{feedforward, timing, vr, DEFAULT_KD, DEFAULT_KP, HOME_Q, INFO};
 
@@ -292,40 +290,40 @@ impl ControllerFmu {
         Ok((due && running.before_evaluation.is_none()).then_some(&mut running.committed))
     }
 
-    /// The outputs that depend only on time (X_d and derivatives, segment, lambda), without
-    /// evaluating the tick when it has not been: a master may read them before it sets q,
-    /// and that must not cost (or commit) a controller tick.
-    fn reference(&mut self) -> Result<(Reference, usize, f64), ModelFailure> {
-        if let Some(tracker) = self.pending()? {
-            let s = tracker.upcoming();
-            return Ok((Reference::from(&s), s.segment, s.lambda));
-        }
-        let t = self.committed()?;
-        let s = t.sample();
-        Ok((t.controller().output().reference, s.segment, s.lambda))
-    }
-
-    /// q_d [rad], which depends only on time, likewise without the tick (inverse kinematics
-    /// of the upcoming sample, once per tick).
-    fn desired_joints(&mut self) -> Result<Joints, ModelFailure> {
+    /// A Real output that depends only on time (q_d, X_d and derivatives, lambda) while the
+    /// tick of the current point is pending, computed without it: a master may read them
+    /// before it sets q, and that must not cost (or commit) a controller tick. `None` when
+    /// there is no pending tick: the last tick's outputs hold them.
+    fn pending_real(&mut self, r: u32) -> Result<Option<f64>, ModelFailure> {
         let Some(tracker) = self.pending()? else {
-            return Ok(self.committed()?.controller().output().q_desired);
+            return Ok(None);
         };
         let tick = tracker.tick_index();
-        let sample = tracker.upcoming();
+        let s = tracker.upcoming();
+        let i = |base: u32| (r - base) as usize;
+        Ok(Some(match r {
+            21..=24 => self.desired_joints(tick, &s)?[i(21)],
+            31..=33 => s.pose[i(31)],
+            41..=43 => s.velocity[i(41)],
+            51..=53 => s.acceleration[i(51)],
+            _ => s.lambda,
+        }))
+    }
+
+    /// q_d [rad] of `sample`, the one of tick `tick`: inverse kinematics, once per tick.
+    fn desired_joints(&mut self, tick: u64, sample: &Sample) -> Result<Joints, ModelFailure> {
         let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
         if let Some((cached_tick, q_d)) = running.desired_joints_cache {
             if cached_tick == tick {
                 return Ok(q_d);
             }
         }
-        let reference = Reference::from(&sample);
         running
             .reference_data
             .update(
                 running.committed.controller().model(),
-                &reference.pose,
-                &reference.velocity,
+                &sample.pose,
+                &sample.velocity,
             )
             .map_err(|e| fail(format!("desired pose at t = {:?} s: {e}", sample.time)))?;
         let q_d = running.reference_data.q;
@@ -419,18 +417,10 @@ impl FmiModel for ControllerFmu {
                 }
             }
         }
-        let i = |base: u32| (r - base) as usize;
-        if matches!(r, 21..=24) {
-            return Ok(self.desired_joints()?[i(21)]);
-        }
-        if matches!(r, 31..=33 | 41..=43 | 51..=53 | vr::LAMBDA) {
-            let (reference, _, lambda) = self.reference()?;
-            return Ok(match r {
-                31..=33 => reference.pose[i(31)],
-                41..=43 => reference.velocity[i(41)],
-                51..=53 => reference.acceleration[i(51)],
-                _ => lambda,
-            });
+        if matches!(r, 21..=24 | 31..=33 | 41..=43 | 51..=53 | vr::LAMBDA) {
+            if let Some(v) = self.pending_real(r)? {
+                return Ok(v);
+            }
         }
         Self::tick_real(self.current()?, r)
             .ok_or_else(|| fail(format!("no Real with value reference {r}")))
@@ -467,7 +457,14 @@ impl FmiModel for ControllerFmu {
         match r {
             vr::TIMING => Ok(self.params.timing),
             vr::FEEDFORWARD => Ok(self.params.feedforward),
-            vr::SEGMENT => Ok(self.reference()?.1 as i32 + 1),
+            vr::SEGMENT => {
+                // Time only, like X_d: the pending tick's sample, else the last tick's.
+                let segment = match self.pending()? {
+                    Some(tracker) => tracker.upcoming().segment,
+                    None => self.committed()?.sample().segment,
+                };
+                Ok(segment as i32 + 1)
+            }
             _ => Err(fail(format!("no Integer with value reference {r}"))),
         }
     }
