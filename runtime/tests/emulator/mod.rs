@@ -5,3 +5,4 @@
 
 pub mod dictionary;
 pub mod esc;
+pub mod mailbox;
