@@ -1,6 +1,7 @@
 //! Real-time set-up of the cycle thread: memory locked, stack prefaulted, SCHED_FIFO at the
-//! configured priority, pinned to the configured CPU. Each step is applied or reported with
-//! its reason; `--require-rt` makes a failed step fatal.
+//! configured priority, pinned to the configured CPU, and the CPUs kept out of deep idle
+//! states (a PM QoS request of zero latency, as cyclictest makes). Each step is applied or
+//! reported with its reason; `--require-rt` makes a failed step fatal.
 
 use nix::sched::{sched_setaffinity, CpuSet};
 use nix::sys::mman::{mlockall, MlockAllFlags};
@@ -81,7 +82,37 @@ pub fn prepare(config: &CycleConfig) -> RtReport {
     if let Some(cpu) = config.cpu {
         steps.push(step(format!("CPU affinity to CPU {cpu}"), pin(cpu)));
     }
+    steps.push(step(
+        format!("{CPU_DMA_LATENCY} = 0 us (no deep idle states)"),
+        request_zero_wakeup_latency(),
+    ));
     RtReport { steps }
+}
+
+/// The PM QoS device through which a process asks for a bound on the CPUs' wake-up latency
+/// from idle; the request holds while the file stays open.
+pub const CPU_DMA_LATENCY: &str = "/dev/cpu_dma_latency";
+
+/// The open request, held until the process exits (a second run in the same process finds
+/// it in place). Without it a CPU that idles between two cycles may enter a C-state whose
+/// exit alone costs tens of microseconds on a PC; cyclictest makes the same request unless
+/// told not to (`--laptop`), so without it the two would not be compared on equal terms.
+static LATENCY_REQUEST: std::sync::OnceLock<std::fs::File> = std::sync::OnceLock::new();
+
+fn request_zero_wakeup_latency() -> Result<(), String> {
+    use std::io::Write;
+    if LATENCY_REQUEST.get().is_some() {
+        return Ok(());
+    }
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(CPU_DMA_LATENCY)
+        .map_err(|e| format!("{e} (needs write access to {CPU_DMA_LATENCY}: root or a udev rule)"))?;
+    // The kernel reads a binary s32 [us]; 0 asks for the shallowest idle state only.
+    file.write_all(&0i32.to_ne_bytes())
+        .map_err(|e| format!("{e} (writing the request to {CPU_DMA_LATENCY})"))?;
+    let _ = LATENCY_REQUEST.set(file);
+    Ok(())
 }
 
 #[inline(never)]

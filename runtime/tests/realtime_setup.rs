@@ -18,6 +18,7 @@ fn each_step_is_reported_and_a_failed_one_is_fatal_when_required() {
     assert!(names[1].starts_with("stack prefault"));
     assert_eq!(names[2], "SCHED_FIFO priority 10");
     assert_eq!(names[3], "CPU affinity to CPU 100000");
+    assert!(names[4].starts_with("/dev/cpu_dma_latency = 0 us"), "{names:?}");
     let affinity = report.steps[3].result.as_ref().unwrap_err();
     assert!(affinity.contains("100000"), "{affinity}");
     let required = report.require().unwrap_err();
@@ -61,4 +62,25 @@ fn a_helper_thread_started_from_the_cycle_thread_returns_to_the_normal_scheduler
         return;
     }
     assert_eq!(helper, libc::SCHED_OTHER);
+}
+
+#[test]
+fn the_idle_latency_request_holds_zero_while_the_process_runs() {
+    let report = prepare(&CycleConfig::default());
+    let step = report
+        .steps
+        .iter()
+        .find(|s| s.name.starts_with(dualv_runtime::rt::CPU_DMA_LATENCY))
+        .expect("the PM QoS step is reported");
+    if let Err(reason) = &step.result {
+        eprintln!("skipped: {reason}");
+        return;
+    }
+    // Reading the device gives the bound in force [us, s32], the smallest of all requests.
+    use std::io::Read;
+    let mut value = [0u8; 4];
+    std::fs::File::open(dualv_runtime::rt::CPU_DMA_LATENCY)
+        .and_then(|mut f| f.read_exact(&mut value))
+        .expect("read the PM QoS target");
+    assert_eq!(i32::from_ne_bytes(value), 0);
 }
