@@ -152,6 +152,26 @@ pub fn normal_priority() {
     let _ = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_OTHER, &param) };
 }
 
+/// What a helper thread (the logger, the host interface) does first: the normal scheduler,
+/// and, when the cycle has a CPU of its own (`cycle.cpu`), every other CPU the process may
+/// use. On a kernel without full preemption (PREEMPT_NONE, the stock server kernels) a
+/// helper's system call on the cycle's CPU (the logger writing its CSV) delays the cycle's
+/// wake-up until it returns, whatever the priorities. Best effort: with no other CPU
+/// allowed, the helper stays where it is.
+pub fn housekeeping(cycle_cpu: Option<usize>) {
+    normal_priority();
+    let Some(cpu) = cycle_cpu else {
+        return;
+    };
+    let Ok(mut allowed) = nix::sched::sched_getaffinity(Pid::from_raw(0)) else {
+        return;
+    };
+    let others = (0..CpuSet::count()).any(|c| c != cpu && allowed.is_set(c).unwrap_or(false));
+    if others && allowed.unset(cpu).is_ok() {
+        let _ = sched_setaffinity(Pid::from_raw(0), &allowed);
+    }
+}
+
 fn pin(cpu: usize) -> Result<(), String> {
     let mut set = CpuSet::new();
     set.set(cpu).map_err(|e| format!("CPU {cpu}: {e}"))?;

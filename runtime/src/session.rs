@@ -222,6 +222,7 @@ fn host_side(config: &Config) -> Result<Option<HostSide>, String> {
         state.clone(),
         sender,
         load,
+        config.cycle.cpu,
     )?;
     Ok(Some(HostSide {
         shared,
@@ -284,7 +285,7 @@ fn one_run(
         .as_ref()
         .map(|p| numbered(config.resolve(p), index));
     let live = host.map(|(h, ..)| h.state.stats.clone());
-    let logger = telemetry::spawn(consumer, csv, live)?;
+    let logger = telemetry::spawn(consumer, csv, live, config.cycle.cpu)?;
     let rt_report = realtime(config, options)?;
     let outcome = match host {
         None => cycle(

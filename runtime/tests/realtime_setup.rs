@@ -84,3 +84,35 @@ fn the_idle_latency_request_holds_zero_while_the_process_runs() {
         .expect("read the PM QoS target");
     assert_eq!(i32::from_ne_bytes(value), 0);
 }
+
+#[test]
+fn a_helper_thread_stays_off_the_cycles_cpu() {
+    use nix::sched::{sched_getaffinity, CpuSet};
+    use nix::unistd::Pid;
+    let allowed = |set: &CpuSet| {
+        (0..CpuSet::count())
+            .filter(|&c| set.is_set(c).unwrap_or(false))
+            .collect::<Vec<usize>>()
+    };
+    let before = allowed(&sched_getaffinity(Pid::from_raw(0)).unwrap());
+    if before.len() < 2 {
+        eprintln!("skipped: this process may use only {before:?}");
+        return;
+    }
+    let cycle_cpu = before[0];
+    let after = std::thread::spawn(move || {
+        dualv_runtime::rt::housekeeping(Some(cycle_cpu));
+        allowed(&sched_getaffinity(Pid::from_raw(0)).unwrap())
+    })
+    .join()
+    .unwrap();
+    assert_eq!(after, before[1..].to_vec());
+    // Without a CPU for the cycle, a helper may go anywhere it could before.
+    let free = std::thread::spawn(move || {
+        dualv_runtime::rt::housekeeping(None);
+        allowed(&sched_getaffinity(Pid::from_raw(0)).unwrap())
+    })
+    .join()
+    .unwrap();
+    assert_eq!(free, before);
+}

@@ -56,13 +56,15 @@ pub struct Server {
 }
 
 impl Server {
-    /// Binds `path` (replacing a stale socket file) and starts serving.
+    /// Binds `path` (replacing a stale socket file) and starts serving, off `cycle_cpu`
+    /// (see [`crate::rt::housekeeping`]).
     pub fn spawn(
         path: &Path,
         shared: Arc<Shared>,
         state: Arc<HostState>,
         starts: Sender<Program>,
         load: ProgramLoader,
+        cycle_cpu: Option<usize>,
     ) -> Result<Server, String> {
         if path.exists() {
             std::fs::remove_file(path)
@@ -78,6 +80,7 @@ impl Server {
         let handle = std::thread::Builder::new()
             .name("dualv-host".into())
             .spawn(move || {
+                crate::rt::housekeeping(cycle_cpu);
                 let host = Host {
                     shared,
                     state,

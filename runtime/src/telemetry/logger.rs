@@ -51,11 +51,12 @@ const IDLE: Duration = Duration::from_millis(1);
 /// Starts the logger on `consumer`, writing the CSV to `csv_path` when given. The file is
 /// created here, so a bad path fails before the first cycle.
 /// `live`, when given, receives the percentiles (latency, execution) every 100 ms, for the
-/// host interface's `stats`.
+/// host interface's `stats`. The thread stays off `cycle_cpu` (see [`crate::rt::housekeeping`]).
 pub fn spawn(
     consumer: Consumer<Record>,
     csv_path: Option<PathBuf>,
     live: Option<Live>,
+    cycle_cpu: Option<usize>,
 ) -> Result<Logger, String> {
     let file = match &csv_path {
         Some(path) => Some(BufWriter::new(File::create(path).map_err(|e| {
@@ -66,7 +67,7 @@ pub fn spawn(
     let handle = std::thread::Builder::new()
         .name("dualv-logger".into())
         .spawn(move || {
-            crate::rt::normal_priority();
+            crate::rt::housekeeping(cycle_cpu);
             drain(consumer, file, csv_path.unwrap_or_default(), live)
         })
         .map_err(|e| format!("telemetry: cannot start the logger thread: {e}"))?;
