@@ -40,9 +40,22 @@ fn reference(fmu: &Fmu, field: &str, name: &str) -> Result<u32, String> {
         })
 }
 
+/// A binary linked statically against glibc (`-C target-feature=+crt-static`) cannot load a
+/// shared library: glibc's `dlopen` in such a binary crashes in the loaded library's start-up
+/// (seen: a segmentation fault loading DualVPlant.fmu), so the backend refuses before it.
+const STATIC_BUILD: bool = cfg!(target_feature = "crt-static");
+
+/// What a static build says when asked for the `fmu` backend.
+pub const STATIC_BUILD_REFUSAL: &str = "backend \"fmu\": this dualv-drive is a static build, \
+    which cannot load a plant FMU (a shared library); use the dynamically linked build \
+    (cargo build --release -p dualv-runtime) for software-in-the-loop runs";
+
 impl FmuBus {
     /// Opens `fmu.path`, instantiates it with the robot at `start` and initialises it.
     pub fn open(config: &Config, start: Pose) -> Result<Self, String> {
+        if STATIC_BUILD {
+            return Err(STATIC_BUILD_REFUSAL.into());
+        }
         let f = &config.fmu;
         let path = config.resolve(&f.path);
         let fmu = Fmu::open(&path).map_err(|e| format!("fmu.path: {e}"))?;
