@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use dualv_control::{Controller, ControllerConfig, Feedforward, Status, Tracker, TrackerState};
 use dualv_fmi2::{
     CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
-    StateReader, StateWriter, VarType, Variable,
+    StateReader, StateWriter,
 };
 use dualv_formats::{ModelFiles, ProgramFiles};
 use dualv_model::{Data, Joints, Model};
@@ -14,12 +14,12 @@ use dualv_trajectory::feasibility::{check, Limits};
 use dualv_trajectory::{Program, ProgramSpec, Sample, Timing};
 
 use crate::clock::TickClock;
-use crate::limits::{quoted, MAX_PROGRAM_DURATION, MAX_TICKS_PER_STEP, MIN_PERIOD};
+use crate::enumerations::{feedforward, timing, ENUMERATIONS};
+use crate::limits::{quoted, MAX_PROGRAM_DURATION, MAX_TICKS_PER_STEP};
 use crate::outputs::{input_index, Output};
-use crate::parameters::{Parameters, ROWS};
+use crate::parameters::Parameters;
 use crate::program_file;
-use crate::variables::{feedforward, timing, vr, HOME_Q, INFO};
-use dualv_fmi2::parameter::{self, Field};
+use crate::variables::{vr, HOME_Q, INFO};
 
 /// The running part, built at initialization.
 #[derive(Clone, Debug)]
@@ -61,44 +61,6 @@ pub struct ControllerFmu {
 
 fn fail(message: impl Into<String>) -> ModelFailure {
     ModelFailure::error(message)
-}
-
-/// Refuses an Integer outside its row's declared [min, max]: for an Enumeration the
-/// message lists its items, for an Integer it quotes the row's description (which lists
-/// the codes).
-fn check_declared_range(row: &Variable, value: i32) -> Result<(), ModelFailure> {
-    let v = f64::from(value);
-    if !(row.min.is_some_and(|m| v < m) || row.max.is_some_and(|m| v > m)) {
-        return Ok(());
-    }
-    let items = match row.ty {
-        VarType::Enumeration(name) => INFO.enumerations.iter().find(|e| e.name == name),
-        _ => None,
-    };
-    Err(fail(match items {
-        Some(e) => {
-            let names: Vec<String> = e
-                .items
-                .iter()
-                .map(|(n, v, _)| format!("{v} ({n})"))
-                .collect();
-            let (last, rest) = names
-                .split_last()
-                .map_or(("", &[][..]), |(l, r)| (l.as_str(), r));
-            format!(
-                "{}: expected {} or {last} but was {value}",
-                row.name,
-                rest.join(", ")
-            )
-        }
-        None => format!(
-            "{}: expected a value in [{}, {}] but was {value} ({})",
-            row.name,
-            row.min.unwrap_or(f64::NEG_INFINITY),
-            row.max.unwrap_or(f64::INFINITY),
-            row.description
-        ),
-    }))
 }
 
 fn failure_text(f: &ModelFailure) -> String {
@@ -206,11 +168,9 @@ impl ControllerFmu {
     fn config(&self, model: &Model) -> Result<ControllerConfig, ModelFailure> {
         let p = &self.params;
         let mut c = ControllerConfig::for_model(model).map_err(|e| fail(e.to_string()))?;
-        if p.period.is_nan() || p.period < MIN_PERIOD {
-            return Err(fail(format!(
-                "period: expected at least {MIN_PERIOD:e} s but was {:?} s",
-                p.period
-            )));
+        // The declared ranges (the table's), then the library's own checks, once.
+        if let Some(problem) = p.range_problem() {
+            return Err(fail(problem));
         }
         c.period = p.period;
         c.kp = Joints::repeat(p.kp);
@@ -448,7 +408,7 @@ impl FmiModel for ControllerFmu {
 
     fn new(env: &Environment) -> Result<Self, ModelFailure> {
         Ok(ControllerFmu {
-            params: parameter::from_start_values(ROWS, &INFO),
+            params: Parameters::defaults(),
             resource_dir: env.resource_dir.clone(),
             q: Joints::from(HOME_Q),
             start_time: 0.0,
@@ -461,8 +421,8 @@ impl FmiModel for ControllerFmu {
     fn get_real(&mut self, r: u32) -> Result<f64, ModelFailure> {
         // Outputs first: a master reads them every step, parameters and inputs rarely.
         let Some(output) = Output::decode(r) else {
-            if let Some(Field::Real(f)) = parameter::field(ROWS, r) {
-                return Ok(*f(&mut self.params));
+            if let Some(value) = self.params.get_real(r) {
+                return Ok(value);
             }
             if let Some(i) = input_index(r) {
                 return Ok(self.q[i]);
@@ -511,23 +471,16 @@ impl FmiModel for ControllerFmu {
             self.q[i] = value;
             return self.discard_evaluation();
         }
-        let Some(Field::Real(f)) = parameter::field(ROWS, r) else {
-            return Err(fail(format!("no settable Real with value reference {r}")));
-        };
-        if !value.is_finite() {
-            let name = INFO.variable(r).map_or("?", |v| v.name);
-            return Err(fail(format!(
-                "{name}: expected a finite value but was {value:?}"
-            )));
-        }
-        *f(&mut self.params) = value;
+        self.params
+            .set_real(r, value)
+            .map_err(|e| fail(e.to_string()))?;
         self.running = None;
         Ok(())
     }
 
     fn get_integer(&mut self, r: u32) -> Result<i32, ModelFailure> {
-        if let Some(Field::Integer(f)) = parameter::field(ROWS, r) {
-            return Ok(*f(&mut self.params));
+        if let Some(value) = self.params.get_integer(r) {
+            return Ok(value);
         }
         if r != vr::SEGMENT {
             return Err(fail(format!("no Integer with value reference {r}")));
@@ -541,49 +494,40 @@ impl FmiModel for ControllerFmu {
     }
 
     fn set_integer(&mut self, r: u32, value: i32) -> Result<(), ModelFailure> {
-        let (Some(Field::Integer(f)), Some(row)) = (parameter::field(ROWS, r), INFO.variable(r))
-        else {
-            return Err(fail(format!(
-                "no settable Integer with value reference {r}"
-            )));
-        };
-        check_declared_range(row, value)?;
-        *f(&mut self.params) = value;
+        self.params
+            .set_integer(r, value, ENUMERATIONS)
+            .map_err(|e| fail(e.to_string()))?;
         self.running = None;
         Ok(())
     }
 
     fn get_boolean(&mut self, r: u32) -> Result<bool, ModelFailure> {
-        match parameter::field(ROWS, r) {
-            Some(Field::Boolean(f)) => Ok(*f(&mut self.params)),
-            _ if r == vr::FAULT => self.faulted(),
-            _ => Err(fail(format!("no Boolean with value reference {r}"))),
+        match self.params.get_boolean(r) {
+            Some(value) => Ok(value),
+            None if r == vr::FAULT => self.faulted(),
+            None => Err(fail(format!("no Boolean with value reference {r}"))),
         }
     }
 
     fn set_boolean(&mut self, r: u32, value: bool) -> Result<(), ModelFailure> {
-        let Some(Field::Boolean(f)) = parameter::field(ROWS, r) else {
-            return Err(fail(format!(
-                "no settable Boolean with value reference {r}"
-            )));
-        };
-        *f(&mut self.params) = value;
+        self.params
+            .set_boolean(r, value)
+            .map_err(|e| fail(e.to_string()))?;
         self.running = None;
         Ok(())
     }
 
     fn get_string(&mut self, r: u32) -> Result<String, ModelFailure> {
-        match parameter::field(ROWS, r) {
-            Some(Field::Text(f)) => Ok(f(&mut self.params).clone()),
-            _ => Err(fail(format!("no String with value reference {r}"))),
+        match self.params.get_text(r) {
+            Some(text) => Ok(text.to_owned()),
+            None => Err(fail(format!("no String with value reference {r}"))),
         }
     }
 
     fn set_string(&mut self, r: u32, value: &str) -> Result<(), ModelFailure> {
-        let Some(Field::Text(f)) = parameter::field(ROWS, r) else {
-            return Err(fail(format!("no settable String with value reference {r}")));
-        };
-        value.clone_into(f(&mut self.params));
+        self.params
+            .set_text(r, value)
+            .map_err(|e| fail(e.to_string()))?;
         self.running = None;
         Ok(())
     }
@@ -658,7 +602,7 @@ impl FmiModel for ControllerFmu {
     }
 
     fn write_state(&self, out: &mut StateWriter) {
-        parameter::write(ROWS, &self.params, out);
+        self.params.write(out);
         out.f64s(self.q.as_slice());
         out.f64(self.start_time);
         out.f64(self.time);
@@ -676,7 +620,7 @@ impl FmiModel for ControllerFmu {
     }
 
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), CodecError> {
-        let p = parameter::read(ROWS, &INFO, r)?;
+        let p = Parameters::read(r)?;
         let mut q = [0.0; 4];
         r.f64s(&mut q, "q")?;
         self.params = p;

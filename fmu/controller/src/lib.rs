@@ -1,11 +1,13 @@
 //! DualVController FMU: trajectory generator and controller behind the FMI 2.0 CS C ABI.
 //!
-//! The variable table is in [`variables`], the model in [`controller`]; the 34 FMI
+//! The variable table is in [`variables`] (its parameters, one row each, in
+//! [`parameters`]), the model in [`controller`]; the 34 FMI
 //! functions come from [`dualv_fmi2::export_fmi2!`].
 #![deny(missing_docs)]
 
 pub mod clock;
 pub mod controller;
+pub mod enumerations;
 pub mod limits;
 pub mod outputs;
 pub mod parameters;

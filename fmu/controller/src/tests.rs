@@ -9,7 +9,9 @@ use dualv_fmi2::{xml, Causality, Environment, Experiment, Log, Model as FmiModel
 use dualv_formats::ProgramSpecFiles;
 
 use crate::controller::ControllerFmu;
-use crate::variables::{timing, vr, DEFAULT_KD, DEFAULT_KP, HOME_Q, INFO};
+use crate::enumerations::timing;
+use crate::parameters::{Parameter, Parameters, DEFAULT_KD, DEFAULT_KP};
+use crate::variables::{vr, HOME_Q, INFO};
 
 fn env() -> Environment {
     Environment {
@@ -63,6 +65,31 @@ fn start_values_are_the_libraries_defaults() {
         (config.kd[0] - DEFAULT_KD).abs() < 1e-12 * DEFAULT_KD,
         "{}",
         config.kd[0]
+    );
+    // The table derives the other start values from the library: a new instance holds the
+    // library's defaults to the bit (and the committed XML, checked above, the same).
+    let mut c = ControllerFmu::new(&env()).unwrap();
+    for (p, library) in [
+        (Parameter::velocity_cutoff, config.velocity_cutoff),
+        (Parameter::torque_limit, config.torque_limit),
+        (Parameter::period, config.period),
+        (Parameter::max_joint_error, config.max_joint_error),
+    ] {
+        let fmu = c.get_real(p.vr()).unwrap();
+        assert_eq!(
+            fmu.to_bits(),
+            library.to_bits(),
+            "{p:?}: {fmu} against {library}"
+        );
+    }
+    assert_eq!(
+        c.get_boolean(Parameter::projection.vr()).unwrap(),
+        config.projection
+    );
+    assert_eq!(config.feedforward, dualv_control::Feedforward::Paper);
+    assert_eq!(
+        c.get_integer(Parameter::feedforward.vr()).unwrap(),
+        crate::enumerations::feedforward::PAPER
     );
     assert_eq!(config.velocity_cutoff, 400.0);
     assert_eq!(config.max_joint_error, 0.1);
@@ -154,7 +181,7 @@ fn issue_12_initial_unknowns_declare_their_true_dependencies() {
         let on_q = vr::Q.iter().all(|q| deps.contains(q));
         assert_eq!(on_q, v.depends_on == vr::Q, "{}", v.name);
         assert!(
-            deps.contains(&vr::PROGRAM) && deps.contains(&vr::KP),
+            deps.contains(&Parameter::program.vr()) && deps.contains(&Parameter::kp.vr()),
             "{}",
             v.name
         );
@@ -203,11 +230,11 @@ fn issue_12_declared_ranges_agree_with_the_run_time_checks() {
 /// step that holds more ticks than the bound returns an error before it runs any.
 #[test]
 fn issue_12_tick_counts_are_bounded() {
-    let e = initialized(|c| c.set_real(vr::PERIOD, 1e-20).unwrap())
+    let e = initialized(|c| c.set_real(Parameter::period.vr(), 1e-20).unwrap())
         .err()
         .unwrap();
     assert!(e.contains("period: expected at least 1e-6 s"), "{e}");
-    let mut c = initialized(|c| c.set_real(vr::PERIOD, 1e-6).unwrap()).unwrap();
+    let mut c = initialized(|c| c.set_real(Parameter::period.vr(), 1e-6).unwrap()).unwrap();
     let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
     let e = c.do_step(0.0, 100.0, &mut Log::new(&logger)).unwrap_err();
     assert!(
@@ -225,7 +252,7 @@ fn issue_12_tick_counts_are_bounded() {
 fn issue_12_program_duration_is_bounded() {
     let program =
         "name = \"long\"\nstart = [0.0, 0.0, 0.0]\n[[segment]]\nkind = \"rest\"\nduration = 1e9\n";
-    let e = initialized(|c| c.set_string(vr::PROGRAM, program).unwrap())
+    let e = initialized(|c| c.set_string(Parameter::program.vr(), program).unwrap())
         .err()
         .unwrap();
     assert!(e.contains("at most 3600 s"), "{e}");
@@ -236,18 +263,23 @@ fn issue_12_program_duration_is_bounded() {
 #[test]
 fn issue_12_program_text_and_program_file_are_explicit() {
     let one_line = "name = \"still\"  start = [0.0, 0.0, 0.0]";
-    let e = initialized(|c| c.set_string(vr::PROGRAM, one_line).unwrap())
+    let e = initialized(|c| c.set_string(Parameter::program.vr(), one_line).unwrap())
         .err()
         .unwrap();
     assert!(e.starts_with("program (text): read as TOML"), "{e}");
     let one_line = "segment = [{ kind = \"rest\", duration = 0.5 }]";
-    initialized(|c| c.set_string(vr::PROGRAM, one_line).unwrap()).unwrap();
+    initialized(|c| c.set_string(Parameter::program.vr(), one_line).unwrap()).unwrap();
     // The shipped program by its name in the resources folder (the tests' working
     // directory, the crate's, has no reference.toml).
-    initialized(|c| c.set_string(vr::PROGRAM_FILE, "reference.toml").unwrap()).unwrap();
+    initialized(|c| {
+        c.set_string(Parameter::program_file.vr(), "reference.toml")
+            .unwrap()
+    })
+    .unwrap();
     let both = initialized(|c| {
-        c.set_string(vr::PROGRAM, one_line).unwrap();
-        c.set_string(vr::PROGRAM_FILE, "reference.toml").unwrap();
+        c.set_string(Parameter::program.vr(), one_line).unwrap();
+        c.set_string(Parameter::program_file.vr(), "reference.toml")
+            .unwrap();
     });
     assert!(both.err().unwrap().contains("both set"));
     // A file in the working directory wins over the resources folder.
@@ -259,10 +291,16 @@ fn issue_12_program_text_and_program_file_are_explicit() {
         "name = \"local\"\n[[segment]]\nkind = \"rest\"\nduration = 0.25\n",
     )
     .unwrap();
-    let c = initialized(|c| c.set_string(vr::PROGRAM_FILE, "reference.toml").unwrap());
+    let c = initialized(|c| {
+        c.set_string(Parameter::program_file.vr(), "reference.toml")
+            .unwrap()
+    });
     let _ = std::fs::remove_file(&local);
     let mut c = c.unwrap();
-    assert_eq!(c.get_string(vr::PROGRAM_FILE).unwrap(), "reference.toml");
+    assert_eq!(
+        c.get_string(Parameter::program_file.vr()).unwrap(),
+        "reference.toml"
+    );
     assert_eq!(c.program_name().unwrap(), "local");
 }
 
@@ -271,9 +309,9 @@ fn issue_12_program_text_and_program_file_are_explicit() {
 fn issue_13_set_boolean_honours_its_value_reference() {
     let mut c = ControllerFmu::new(&env()).unwrap();
     assert!(c.set_boolean(vr::FAULT, true).is_err());
-    assert!(c.get_boolean(vr::PROJECTION).unwrap());
-    c.set_boolean(vr::PROJECTION, false).unwrap();
-    assert!(!c.get_boolean(vr::PROJECTION).unwrap());
+    assert!(c.get_boolean(Parameter::projection.vr()).unwrap());
+    c.set_boolean(Parameter::projection.vr(), false).unwrap();
+    assert!(!c.get_boolean(Parameter::projection.vr()).unwrap());
 }
 
 /// X_d [m] at 2.2 s (inside the first shape) with a perfect plant, the inputs set by `set`.
@@ -298,10 +336,13 @@ fn desired_pose_in_the_first_shape(set: impl FnOnce(&mut ControllerFmu)) -> Vec<
 /// (libcosim cannot set the Timing enumeration), with the very result of timing = classical.
 #[test]
 fn issue_12_timing_code_selects_the_timing_as_an_integer() {
-    let classical =
-        desired_pose_in_the_first_shape(|c| c.set_integer(vr::TIMING, timing::CLASSICAL).unwrap());
+    let classical = desired_pose_in_the_first_shape(|c| {
+        c.set_integer(Parameter::timing.vr(), timing::CLASSICAL)
+            .unwrap()
+    });
     let by_code = desired_pose_in_the_first_shape(|c| {
-        c.set_integer(vr::TIMING_CODE, timing::CLASSICAL).unwrap()
+        c.set_integer(Parameter::timing_code.vr(), timing::CLASSICAL)
+            .unwrap()
     });
     let proposed = desired_pose_in_the_first_shape(|_| ());
     assert_eq!(by_code, classical);
@@ -313,15 +354,9 @@ fn issue_12_timing_code_selects_the_timing_as_an_integer() {
 #[test]
 fn issue_13_parameter_rows_and_outputs_match_the_variable_table() {
     use crate::outputs::{input_index, Output};
-    assert_eq!(
-        dualv_fmi2::parameter::table_problems(crate::parameters::ROWS, &INFO),
-        Vec::<String>::new()
-    );
     for v in INFO.variables {
         let handled = match v.causality {
-            Causality::Parameter => {
-                dualv_fmi2::parameter::field(crate::parameters::ROWS, v.vr).is_some()
-            }
+            Causality::Parameter => Parameter::decode(v.vr).is_some_and(|p| p.variable() == *v),
             Causality::Input => input_index(v.vr).is_some(),
             Causality::Output if v.ty == VarType::Real => Output::decode(v.vr).is_some(),
             Causality::Output => [vr::SEGMENT, vr::FAULT].contains(&v.vr),
@@ -329,14 +364,14 @@ fn issue_13_parameter_rows_and_outputs_match_the_variable_table() {
         assert!(handled, "{} ({}) has no plumbing", v.name, v.vr);
     }
     // The defaults are the table's start values.
-    let p = dualv_fmi2::parameter::from_start_values::<crate::parameters::Parameters>(
-        crate::parameters::ROWS,
-        &INFO,
-    );
+    let p = Parameters::defaults();
+    let library =
+        dualv_control::ControllerConfig::for_model(&dualv_model::Model::dual_v()).unwrap();
     assert_eq!(
         (p.kp, p.period, p.timing),
-        (DEFAULT_KP, 1e-4, timing::TRAPEZOID)
+        (DEFAULT_KP, library.period, timing::TRAPEZOID)
     );
+    assert_eq!(Parameter::ALL.len(), Parameter::VARIABLES.len());
 }
 
 /// The preformatted blocks (examples) of the documentation, dedented.
@@ -364,7 +399,7 @@ fn issue_12_documentation_examples_are_real_programs() {
             .iter()
             .find(|p| p.contains(&format!("type = \"{shape}\"")))
             .unwrap_or_else(|| panic!("no example of {shape}"));
-        if let Err(e) = initialized(|c| c.set_string(vr::PROGRAM, program).unwrap()) {
+        if let Err(e) = initialized(|c| c.set_string(Parameter::program.vr(), program).unwrap()) {
             panic!("{shape}: {e}");
         }
     }

@@ -1,15 +1,18 @@
-//! DualVController's variable table: value references, names, units, enumerations.
+//! DualVController's variable table: the inputs' and outputs' value references and rows,
+//! followed by the parameters' (from [`crate::parameters`]), units, enumerations.
 //! modelDescription.xml (also the repository root's) and documentation/index.html are
 //! written from it.
 
 use dualv_fmi2::{
-    units, Causality, DefaultExperiment, Enumeration, Initial, InitialDependencies, ModelInfo,
-    Start, Unit, VarType, Variability, Variable,
+    units, Causality, DefaultExperiment, Initial, InitialDependencies, ModelInfo, Start, Unit,
+    VarType, Variability, Variable,
 };
 
-use crate::limits::MIN_PERIOD;
+use crate::enumerations::ENUMERATIONS;
+use crate::parameters::Parameter;
 
-/// Value references.
+/// Value references of the inputs and outputs (the parameters' are in
+/// [`crate::parameters`]).
 pub mod vr {
     /// Measured joint angles q[1..4], inputs [rad].
     pub const Q: [u32; 4] = [1, 2, 3, 4];
@@ -33,40 +36,8 @@ pub mod vr {
     pub const SEGMENT: u32 = 72;
     /// Fault latched (Boolean).
     pub const FAULT: u32 = 73;
-    /// kp [N m/rad].
-    pub const KP: u32 = 101;
-    /// kd [N m s/rad].
-    pub const KD: u32 = 102;
-    /// Velocity filter cutoff [Hz].
-    pub const VELOCITY_CUTOFF: u32 = 103;
-    /// Timing (Enumeration).
-    pub const TIMING: u32 = 104;
-    /// Blend time [s].
-    pub const BLEND_TIME: u32 = 105;
-    /// Feedforward (Enumeration).
-    pub const FEEDFORWARD: u32 = 106;
-    /// Projection on (Boolean).
-    pub const PROJECTION: u32 = 107;
-    /// Torque limit [N m].
-    pub const TORQUE_LIMIT: u32 = 108;
-    /// Program text (String).
-    pub const PROGRAM: u32 = 109;
-    /// Control period [s].
-    pub const PERIOD: u32 = 110;
-    /// Tracking-error fault limit [rad].
-    pub const MAX_JOINT_ERROR: u32 = 111;
-    /// Parameter file of the mechanism (String).
-    pub const PARAMETER_FILE: u32 = 112;
-    /// Program file (String).
-    pub const PROGRAM_FILE: u32 = 113;
-    /// Timing as an Integer (0: as [`TIMING`]).
-    pub const TIMING_CODE: u32 = 114;
 }
 
-/// Default kp [N m/rad]: dualv-control's gains for a 20 Hz critically damped slowest mode.
-pub const DEFAULT_KP: f64 = 1787.5049643080822;
-/// Default kd [N m s/rad].
-pub const DEFAULT_KD: f64 = 28.449025087093325;
 /// q = IK(home) [rad]: the inputs' start values, so that the FMU also runs alone.
 pub const HOME_Q: [f64; 4] = [
     0.6485331266956497,
@@ -74,28 +45,6 @@ pub const HOME_Q: [f64; 4] = [
     -2.493059526894143,
     -0.6485331266956497,
 ];
-
-/// Items of the Timing enumeration (and values of timing_code).
-pub mod timing {
-    /// lambda affine in t (the paper's eq. 9-11).
-    pub const CLASSICAL: i32 = 1;
-    /// The paper's trapezoidal velocity profile (eq. 16).
-    pub const TRAPEZOID: i32 = 2;
-    /// The jerk-continuous (C3) trapezoid.
-    pub const TRAPEZOID_C3: i32 = 3;
-}
-
-/// Items of the Feedforward enumeration.
-pub mod feedforward {
-    /// PD only.
-    pub const NONE: i32 = 1;
-    /// The paper's model tau_1 + tau_2 + tau_3 (eq. 3).
-    pub const PAPER: i32 = 2;
-    /// The paper's model without tau_3.
-    pub const PAPER_NO_TAU3: i32 = 3;
-    /// The exact rigid-body model.
-    pub const EXACT: i32 = 4;
-}
 
 const fn var(
     name: &'static str,
@@ -107,7 +56,6 @@ const fn var(
     start: Start,
 ) -> Variable {
     let (variability, initial) = match (causality, ty) {
-        (Causality::Parameter, _) => (Variability::Fixed, Initial::Exact),
         (Causality::Input, _) => (Variability::Continuous, Initial::None),
         (_, VarType::Real) => (Variability::Continuous, Initial::Calculated),
         _ => (Variability::Discrete, Initial::Calculated),
@@ -132,7 +80,7 @@ const fn var(
     }
 }
 
-use Causality::{Input, Output, Parameter};
+use Causality::{Input, Output};
 use VarType::Real;
 
 const fn out(
@@ -152,18 +100,8 @@ const fn fed(mut v: Variable) -> Variable {
     v
 }
 
-/// A parameter with its declared range [min, max] (`f64::INFINITY`: no upper bound).
-const fn range(mut v: Variable, min: f64, max: f64) -> Variable {
-    v.min = Some(min);
-    if max.is_finite() {
-        v.max = Some(max);
-    }
-    v
-}
-
-const NO_MAX: f64 = f64::INFINITY;
-
-const VARIABLES: &[Variable] = &[
+/// The inputs and outputs, in value-reference order (the parameters follow them).
+const SIGNALS: &[Variable] = &[
     var("q[1]", vr::Q[0], Real, Input, Some("rad"), "Measured angle of crank 1 (start: the home pose's, so that an input no master has set is the robot at home)", Start::Real(HOME_Q[0])),
     var("q[2]", vr::Q[1], Real, Input, Some("rad"), "Measured angle of crank 2", Start::Real(HOME_Q[1])),
     var("q[3]", vr::Q[2], Real, Input, Some("rad"), "Measured angle of crank 3", Start::Real(HOME_Q[2])),
@@ -192,27 +130,11 @@ const VARIABLES: &[Variable] = &[
     var("lambda", vr::LAMBDA, Real, Output, None, "Path parameter: lambda in [0, 2 pi] rad on a shape, the move's progress in [0, 1] on a move, 0 at rest", Start::None),
     var("segment", vr::SEGMENT, VarType::Integer, Output, None, "Program segment of the last tick, 1-based", Start::None),
     fed(var("fault", vr::FAULT, VarType::Boolean, Output, None, "True once the controller has faulted (tracking error, non-finite measurement, ...): it then sends zero torque; the reason is logged", Start::None)),
-    range(var("kp", vr::KP, Real, Parameter, Some("N.m/rad"), "Proportional gain, the same for every joint (eq. 17)", Start::Real(DEFAULT_KP)), 0.0, NO_MAX),
-    range(var("kd", vr::KD, Real, Parameter, Some("N.m.s/rad"), "Derivative gain, the same for every joint (eq. 17)", Start::Real(DEFAULT_KD)), 0.0, NO_MAX),
-    range(var("velocity_cutoff", vr::VELOCITY_CUTOFF, Real, Parameter, Some("Hz"), "Cutoff of the low-pass filter that estimates velocities from the measured angles: > 0 and below the Nyquist frequency 0.5 / period", Start::Real(400.0)), 0.0, NO_MAX),
-    range(var("timing", vr::TIMING, VarType::Enumeration("Timing"), Parameter, None, "Time law of the closed shapes (timing_code, when not 0, overrides it)", Start::Integer(timing::TRAPEZOID)), timing::CLASSICAL as f64, timing::TRAPEZOID_C3 as f64),
-    range(var("blend_time", vr::BLEND_TIME, Real, Parameter, Some("s"), "Acceleration and deceleration time tau of the trapezoid laws (eq. 16)", Start::Real(0.1)), 0.0, NO_MAX),
-    range(var("feedforward", vr::FEEDFORWARD, VarType::Enumeration("Feedforward"), Parameter, None, "Model of the feedforward torque (eq. 18)", Start::Integer(feedforward::PAPER)), feedforward::NONE as f64, feedforward::EXACT as f64),
-    var("projection", vr::PROJECTION, VarType::Boolean, Parameter, None, "Project the torque onto the range of Jm^T to remove internal forces (eq. 19-20)", Start::Boolean(true)),
-    range(var("torque_limit", vr::TORQUE_LIMIT, Real, Parameter, Some("N.m"), "Peak torque per motor (> 0); a larger command is scaled down uniformly", Start::Real(127.0)), 0.0, NO_MAX),
-    var("program", vr::PROGRAM, VarType::String, Parameter, None, PROGRAM_DESCRIPTION, Start::String("")),
-    range(var("period", vr::PERIOD, Real, Parameter, Some("s"), PERIOD_DESCRIPTION, Start::Real(1e-4)), MIN_PERIOD, NO_MAX),
-    range(var("max_joint_error", vr::MAX_JOINT_ERROR, Real, Parameter, Some("rad"), "Joint tracking error that faults the controller (> 0)", Start::Real(0.1)), 0.0, NO_MAX),
-    var("parameter_file", vr::PARAMETER_FILE, VarType::String, Parameter, None, "Mechanism parameter file of the controller's model (TOML or JSON, as read by dualv-model, the same form as DualVPlant's parameter_file; see documentation/index.html); empty for the built-in Dual-V. A relative path is taken from the resources folder. The start values of kp, kd and q are the Dual-V's", Start::String("")),
-    var("program_file", vr::PROGRAM_FILE, VarType::String, Parameter, None, PROGRAM_FILE_DESCRIPTION, Start::String("")),
-    range(var("timing_code", vr::TIMING_CODE, VarType::Integer, Parameter, None, "The time law as an Integer, for the tools that cannot set an Enumeration (libcosim ignores FMI 2.0 Enumeration variables): 0 (default) uses timing; 1 classical, 2 trapezoid, 3 trapezoid_c3 override it", Start::Integer(0)), 0.0, timing::TRAPEZOID_C3 as f64),
 ];
 
-const PROGRAM_DESCRIPTION: &str = "Trajectory program as text: TOML, or JSON when it starts with '{' (the format is in documentation/index.html). Empty, with program_file empty too: the reference experiment (resources/reference.toml). Set program or program_file, not both";
-
-const PROGRAM_FILE_DESCRIPTION: &str = "Trajectory program as a file (TOML, or JSON when the name ends in .json). A relative path is taken from the working directory of the process that loads the FMU; if no such file exists there, from the FMU's resources folder (where the shipped programs are, e.g. reference.toml). Set program or program_file, not both";
-
-const PERIOD_DESCRIPTION: &str = "Control period: one tick at t0 + k period (k = 0, 1, ...); a communication point within 1e-3 period of a tick is at that tick; doStep runs the ticks that fall in its interval. At least 1e-6 s, and a doStep may hold at most 1e7 ticks";
+/// The variable table: the signals, then the parameters of [`Parameter`].
+const VARIABLES: [Variable; SIGNALS.len() + Parameter::VARIABLES.len()] =
+    dualv_fmi2::parameter::concat(SIGNALS, Parameter::VARIABLES);
 
 const UNITS: &[Unit] = &[
     units::NEWTON_METRE,
@@ -226,28 +148,6 @@ const UNITS: &[Unit] = &[
     units::NEWTON_METRE_SECOND_PER_RADIAN,
     units::HERTZ,
     units::SECOND,
-];
-
-const ENUMERATIONS: &[Enumeration] = &[
-    Enumeration {
-        name: "Timing",
-        description: "Time law lambda(t) of the closed shapes",
-        items: &[
-            ("classical", timing::CLASSICAL, "lambda affine in t (eq. 9-11): jumps in velocity and acceleration at the shape ends"),
-            ("trapezoid", timing::TRAPEZOID, "Trapezoidal velocity profile of lambda (eq. 16): C2"),
-            ("trapezoid_c3", timing::TRAPEZOID_C3, "Jerk-continuous trapezoid: C3"),
-        ],
-    },
-    Enumeration {
-        name: "Feedforward",
-        description: "Model of the feedforward torque",
-        items: &[
-            ("none", feedforward::NONE, "PD only"),
-            ("paper", feedforward::PAPER, "The paper's model tau_1 + tau_2 + tau_3 (eq. 3)"),
-            ("paper_no_tau3", feedforward::PAPER_NO_TAU3, "The paper's model without tau_3 (two-mass couplers)"),
-            ("exact", feedforward::EXACT, "The exact rigid-body model, minimum-norm distribution"),
-        ],
-    },
 ];
 
 /// DualVController's description.
@@ -354,5 +254,5 @@ With the built-in Dual-V (parameter_file empty), the feasibility check accepts a
     units: UNITS,
     enumerations: ENUMERATIONS,
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 14.5, step_size: 1e-4 },
-    variables: VARIABLES,
+    variables: &VARIABLES,
 };

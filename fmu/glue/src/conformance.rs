@@ -64,7 +64,9 @@ fn initial_xml(i: description::Initial) -> &'static str {
 fn same_start(code: Start, xml: Option<&Value>) -> bool {
     match (code, xml) {
         (Start::None, None) => true,
-        (Start::Real(a), Some(Value::Real(b))) => a.to_bits() == b.to_bits(),
+        (Start::Real(_) | Start::Derived(_), Some(Value::Real(b))) => {
+            code.real().is_some_and(|a| a.to_bits() == b.to_bits())
+        }
         (Start::Integer(a), Some(Value::Integer(b) | Value::Enumeration(b))) => a == *b,
         (Start::Boolean(a), Some(Value::Boolean(b))) => a == *b,
         (Start::String(a), Some(Value::String(b))) => a == b,
@@ -194,7 +196,10 @@ pub fn start_value_problems<M: Model>(env: &Environment) -> Vec<String> {
     for v in M::INFO.variables {
         let ok = match v.start {
             Start::None => continue,
-            Start::Real(s) => m.get_real(v.vr).map(|x| x.to_bits() == s.to_bits()),
+            Start::Real(_) | Start::Derived(_) => {
+                let s = v.start.real().unwrap_or(f64::NAN);
+                m.get_real(v.vr).map(|x| x.to_bits() == s.to_bits())
+            }
             Start::Integer(s) => m.get_integer(v.vr).map(|x| x == s),
             Start::Boolean(s) => m.get_boolean(v.vr).map(|x| x == s),
             Start::String(s) => m.get_string(v.vr).map(|x| x == s),

@@ -138,18 +138,50 @@ impl Initial {
 }
 
 /// A start value.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub enum Start {
     /// No start value (initial calculated).
     None,
     /// Real start.
     Real(f64),
+    /// Real start computed by a function where the XML is written and the instance created:
+    /// a default derived from a library (the gains from the mechanism), not copied into the
+    /// table.
+    Derived(fn() -> f64),
     /// Integer or Enumeration start.
     Integer(i32),
     /// Boolean start.
     Boolean(bool),
     /// String start.
     String(&'static str),
+}
+
+/// Start values are equal when they give the same value: a derived Real by what its
+/// function computes (function addresses say nothing), to the bit.
+impl PartialEq for Start {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Start::None, Start::None) => true,
+            (Start::Integer(a), Start::Integer(b)) => a == b,
+            (Start::Boolean(a), Start::Boolean(b)) => a == b,
+            (Start::String(a), Start::String(b)) => a == b,
+            (a, b) => match (a.real(), b.real()) {
+                (Some(x), Some(y)) => x.to_bits() == y.to_bits(),
+                _ => false,
+            },
+        }
+    }
+}
+
+impl Start {
+    /// The value of a Real start ([`Start::Real`] or [`Start::Derived`]).
+    pub fn real(self) -> Option<f64> {
+        match self {
+            Start::Real(v) => Some(v),
+            Start::Derived(f) => Some(f()),
+            _ => None,
+        }
+    }
 }
 
 /// One row of a model's variable table.

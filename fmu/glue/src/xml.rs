@@ -35,6 +35,7 @@ fn start_attr(start: Start) -> Option<String> {
     match start {
         Start::None => None,
         Start::Real(v) => Some(real(v)),
+        Start::Derived(f) => Some(real(f())),
         Start::Integer(v) => Some(v.to_string()),
         Start::Boolean(v) => Some(if v { "true" } else { "false" }.to_owned()),
         Start::String(s) => Some(esc(s)),

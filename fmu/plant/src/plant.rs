@@ -3,7 +3,6 @@
 
 use std::path::{Path, PathBuf};
 
-use dualv_fmi2::parameter::{self, Field};
 use dualv_fmi2::{
     CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
     StateReader, StateWriter,
@@ -12,8 +11,8 @@ use dualv_formats::ModelFiles;
 use dualv_model::simulation::{rk4_step, substeps, PlantState};
 use dualv_model::{Data, Error as ModelError, Joints, Model, Pose};
 
-use crate::parameters::{Parameters, ROWS};
-use crate::variables::{vr, INFO, MAX_SUBSTEPS_PER_STEP, MIN_MAX_STEP};
+use crate::parameters::{Parameters, MIN_MAX_STEP};
+use crate::variables::{vr, INFO, MAX_SUBSTEPS_PER_STEP};
 
 /// Position of `r` in `block`.
 fn index_in(block: &[u32], r: u32) -> Option<usize> {
@@ -148,7 +147,7 @@ impl Plant {
                 p.singularity_margin
             )));
         }
-        let x = Pose::new(p.x0[0], p.x0[1], p.x0[2]);
+        let x = Pose::new(p.x0_x, p.x0_y, p.x0_theta);
         let mut data = Data::new();
         data.update(&model, &x, &Pose::zeros()).map_err(|e| {
             ModelFailure::error(format!("X0 is not a usable initial pose: {}", describe(&e)))
@@ -230,7 +229,7 @@ impl FmiModel for Plant {
 
     fn new(env: &Environment) -> Result<Self, ModelFailure> {
         Ok(Plant {
-            params: parameter::from_start_values(ROWS, &INFO),
+            params: Parameters::defaults(),
             resource_dir: env.resource_dir.clone(),
             model: Model::dual_v(),
             built: false,
@@ -247,8 +246,8 @@ impl FmiModel for Plant {
             self.output_state()?;
             return Ok(self.output(output)[i]);
         }
-        if let Some(Field::Real(f)) = parameter::field(ROWS, r) {
-            return Ok(*f(&mut self.params));
+        if let Some(value) = self.params.get_real(r) {
+            return Ok(value);
         }
         if let Some(i) = index_in(&vr::TAU, r) {
             return Ok(self.tau[i]);
@@ -291,18 +290,9 @@ impl FmiModel for Plant {
             self.tau[i] = value;
             return Ok(());
         }
-        let Some(Field::Real(f)) = parameter::field(ROWS, r) else {
-            return Err(ModelFailure::error(format!(
-                "no settable Real with value reference {r}"
-            )));
-        };
-        if !value.is_finite() {
-            let name = INFO.variable(r).map_or("?", |v| v.name);
-            return Err(ModelFailure::error(format!(
-                "{name}: expected a finite value but was {value:?}"
-            )));
-        }
-        *f(&mut self.params) = value;
+        self.params
+            .set_real(r, value)
+            .map_err(|e| ModelFailure::error(e.to_string()))?;
         self.built = false;
         Ok(())
     }
@@ -332,21 +322,18 @@ impl FmiModel for Plant {
     }
 
     fn get_string(&mut self, r: u32) -> Result<String, ModelFailure> {
-        match parameter::field(ROWS, r) {
-            Some(Field::Text(f)) => Ok(f(&mut self.params).clone()),
-            _ => Err(ModelFailure::error(format!(
+        match self.params.get_text(r) {
+            Some(text) => Ok(text.to_owned()),
+            None => Err(ModelFailure::error(format!(
                 "no String with value reference {r}"
             ))),
         }
     }
 
     fn set_string(&mut self, r: u32, value: &str) -> Result<(), ModelFailure> {
-        let Some(Field::Text(f)) = parameter::field(ROWS, r) else {
-            return Err(ModelFailure::error(format!(
-                "no settable String with value reference {r}"
-            )));
-        };
-        value.clone_into(f(&mut self.params));
+        self.params
+            .set_text(r, value)
+            .map_err(|e| ModelFailure::error(e.to_string()))?;
         self.built = false;
         Ok(())
     }
@@ -407,7 +394,7 @@ impl FmiModel for Plant {
     }
 
     fn write_state(&self, out: &mut StateWriter) {
-        parameter::write(ROWS, &self.params, out);
+        self.params.write(out);
         out.bool(self.built);
         out.f64s(self.state.pose.as_slice());
         out.f64s(self.state.rate.as_slice());
@@ -415,7 +402,7 @@ impl FmiModel for Plant {
     }
 
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), CodecError> {
-        let p = parameter::read(ROWS, &INFO, r)?;
+        let p = Parameters::read(r)?;
         let built = r.bool("built flag")?;
         let mut x = [0.0; 3];
         let mut xdot = [0.0; 3];

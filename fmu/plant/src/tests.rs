@@ -8,8 +8,12 @@ use dualv_fmi2::{xml, Environment, Experiment, Log, Model as FmiModel, ModelFail
 use dualv_model::simulation::{integrate, substeps, PlantState};
 use dualv_model::{dynamics, inverse_kinematics, Data, Joints, Pose};
 
+use crate::parameters::Parameter;
 use crate::plant::Plant;
 use crate::variables::{vr, INFO};
+
+/// The initial pose's parameters, X0[1..3].
+const X0: [Parameter; 3] = [Parameter::x0_x, Parameter::x0_y, Parameter::x0_theta];
 
 fn env() -> Environment {
     Environment {
@@ -25,7 +29,7 @@ fn quiet() -> Logger {
 fn initialized(x0: [f64; 3]) -> Plant {
     let mut p = Plant::new(&env()).unwrap();
     for (i, v) in x0.iter().enumerate() {
-        p.set_real(vr::X0[i], *v).unwrap();
+        p.set_real(X0[i].vr(), *v).unwrap();
     }
     let logger = quiet();
     p.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
@@ -139,7 +143,7 @@ fn work_of_the_torques_equals_the_kinetic_energy_gained() {
 #[test]
 fn viscous_friction_dissipates() {
     let mut p = Plant::new(&env()).unwrap();
-    p.set_real(vr::VISCOUS_FRICTION, 0.5).unwrap();
+    p.set_real(Parameter::viscous_friction.vr(), 0.5).unwrap();
     let logger = quiet();
     p.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
         .unwrap();
@@ -297,7 +301,7 @@ fn refuses_non_finite_torques_and_bad_parameters() {
 
     let logger = quiet();
     let mut q = Plant::new(&env()).unwrap();
-    q.set_real(vr::X0[0], 0.5).unwrap();
+    q.set_real(Parameter::x0_x.vr(), 0.5).unwrap();
     let e = q
         .exit_initialization(&Experiment::default(), &mut Log::new(&logger))
         .unwrap_err();
@@ -308,7 +312,7 @@ fn refuses_non_finite_torques_and_bad_parameters() {
     );
 
     let mut q = Plant::new(&env()).unwrap();
-    q.set_real(vr::MAX_STEP, 0.0).unwrap();
+    q.set_real(Parameter::max_step.vr(), 0.0).unwrap();
     let e = q
         .exit_initialization(&Experiment::default(), &mut Log::new(&logger))
         .unwrap_err();
@@ -320,14 +324,14 @@ fn refuses_non_finite_torques_and_bad_parameters() {
     );
 
     let mut q = Plant::new(&env()).unwrap();
-    q.set_real(vr::VISCOUS_FRICTION, -1.0).unwrap();
+    q.set_real(Parameter::viscous_friction.vr(), -1.0).unwrap();
     let e = q
         .exit_initialization(&Experiment::default(), &mut Log::new(&logger))
         .unwrap_err();
     assert!(e.message().contains("viscous_friction"), "{}", e.message());
 
     let mut q = Plant::new(&env()).unwrap();
-    q.set_string(vr::PARAMETER_FILE, "/nonexistent/dualv.toml")
+    q.set_string(Parameter::parameter_file.vr(), "/nonexistent/dualv.toml")
         .unwrap();
     let e = q
         .exit_initialization(&Experiment::default(), &mut Log::new(&logger))
@@ -360,7 +364,7 @@ fn issue_12_initial_unknowns_depend_on_the_parameters_only() {
         let deps = v.initial_depends_on.value_references(&INFO).unwrap();
         assert!(deps.iter().all(|d| !vr::TAU.contains(d)), "{}", v.name);
         assert!(
-            deps.contains(&vr::X0[0]) && deps.contains(&vr::PARAMETER_FILE),
+            deps.contains(&Parameter::x0_x.vr()) && deps.contains(&Parameter::parameter_file.vr()),
             "{}",
             v.name
         );
@@ -374,7 +378,7 @@ fn issue_12_initial_unknowns_depend_on_the_parameters_only() {
 fn issue_12_sub_step_counts_are_bounded() {
     let logger = quiet();
     let mut p = Plant::new(&env()).unwrap();
-    p.set_real(vr::MAX_STEP, 1e-20).unwrap();
+    p.set_real(Parameter::max_step.vr(), 1e-20).unwrap();
     let e = p
         .exit_initialization(&Experiment::default(), &mut Log::new(&logger))
         .unwrap_err();
@@ -414,14 +418,19 @@ fn issue_12_sub_step_counts_are_bounded() {
 /// defaults are the table's start values.
 #[test]
 fn issue_13_parameter_rows_match_the_variable_table() {
-    assert_eq!(
-        dualv_fmi2::parameter::table_problems(crate::parameters::ROWS, &INFO),
-        Vec::<String>::new()
-    );
-    let p = dualv_fmi2::parameter::from_start_values::<crate::parameters::Parameters>(
-        crate::parameters::ROWS,
-        &INFO,
-    );
+    for v in INFO.variables {
+        if v.causality == dualv_fmi2::Causality::Parameter {
+            let p = Parameter::decode(v.vr);
+            assert!(
+                p.is_some_and(|p| p.variable() == *v),
+                "{} ({})",
+                v.name,
+                v.vr
+            );
+        }
+    }
+    assert_eq!(Parameter::ALL.len(), Parameter::VARIABLES.len());
+    let p = crate::parameters::Parameters::defaults();
     assert_eq!(
         (p.max_step, p.singularity_margin, p.coulomb_smoothing),
         (1e-4, 0.02, 1e-3)

@@ -1,12 +1,16 @@
-//! DualVPlant's variable table: value references, names, units. modelDescription.xml and
-//! documentation/index.html are written from it.
+//! DualVPlant's variable table: the inputs' and outputs' value references and rows,
+//! followed by the parameters' (from [`crate::parameters`]), units. modelDescription.xml
+//! and documentation/index.html are written from it.
 
 use dualv_fmi2::{
     units, Causality, DefaultExperiment, Initial, InitialDependencies, ModelInfo, Start, Unit,
     VarType, Variability, Variable,
 };
 
-/// Value references.
+use crate::parameters::Parameter;
+
+/// Value references of the inputs and outputs (the parameters' are in
+/// [`crate::parameters`]).
 pub mod vr {
     /// Joint torques tau[1..4], inputs [N m].
     pub const TAU: [u32; 4] = [1, 2, 3, 4];
@@ -18,36 +22,11 @@ pub mod vr {
     pub const X: [u32; 3] = [31, 32, 33];
     /// Plate rate Xdot[1..3] [m/s, m/s, rad/s].
     pub const XDOT: [u32; 3] = [41, 42, 43];
-    /// Initial pose X0[1..3].
-    pub const X0: [u32; 3] = [101, 102, 103];
-    /// Viscous joint friction [N m s/rad].
-    pub const VISCOUS_FRICTION: u32 = 111;
-    /// Coulomb joint friction [N m].
-    pub const COULOMB_FRICTION: u32 = 112;
-    /// Coulomb smoothing speed [rad/s].
-    pub const COULOMB_SMOOTHING: u32 = 113;
-    /// Rotor inertia per motor [kg m^2].
-    pub const ROTOR_INERTIA: u32 = 114;
-    /// Largest internal integration step [s].
-    pub const MAX_STEP: u32 = 120;
-    /// Smallest allowed crank-coupler transmission |sin(phi - q)|.
-    pub const SINGULARITY_MARGIN: u32 = 121;
-    /// Parameter file of the mechanism (String).
-    pub const PARAMETER_FILE: u32 = 130;
 }
 
-/// Smallest max_step [s]: a thousand RK4 sub-steps per 100 us communication step.
-pub const MIN_MAX_STEP: f64 = 1e-7;
 /// Largest number of RK4 sub-steps in one doStep: a longer step returns fmi2Error before
 /// any sub-step runs.
 pub const MAX_SUBSTEPS_PER_STEP: usize = 10_000_000;
-/// Default largest internal step [s]: the control period.
-pub const DEFAULT_MAX_STEP: f64 = 1e-4;
-/// Default singularity margin: |sin(phi_i - q_i)| >= 0.02, i.e. crank and coupler at least
-/// 1.15 deg from aligned.
-pub const DEFAULT_SINGULARITY_MARGIN: f64 = 0.02;
-/// Default Coulomb smoothing speed [rad/s] (the model's default).
-pub const DEFAULT_COULOMB_SMOOTHING: f64 = 1e-3;
 
 const fn real(
     name: &'static str,
@@ -58,7 +37,6 @@ const fn real(
     start: Option<f64>,
 ) -> Variable {
     let (variability, initial, start) = match (causality, start) {
-        (Causality::Parameter, Some(s)) => (Variability::Fixed, Initial::Exact, Start::Real(s)),
         (Causality::Input, Some(s)) => (Variability::Continuous, Initial::None, Start::Real(s)),
         _ => (Variability::Continuous, Initial::Calculated, Start::None),
     };
@@ -82,64 +60,145 @@ const fn real(
     }
 }
 
-/// A parameter with its declared range [min, max] (`f64::INFINITY`: no upper bound).
-const fn range(mut v: Variable, min: f64, max: f64) -> Variable {
-    v.min = Some(min);
-    if max.is_finite() {
-        v.max = Some(max);
-    }
-    v
-}
+use Causality::{Input, Output};
 
-const NO_MAX: f64 = f64::INFINITY;
-
-use Causality::{Input, Output, Parameter};
-
-const VARIABLES: &[Variable] = &[
-    real("tau[1]", vr::TAU[0], Input, Some("N.m"), "Torque of motor 1", Some(0.0)),
-    real("tau[2]", vr::TAU[1], Input, Some("N.m"), "Torque of motor 2", Some(0.0)),
-    real("tau[3]", vr::TAU[2], Input, Some("N.m"), "Torque of motor 3", Some(0.0)),
-    real("tau[4]", vr::TAU[3], Input, Some("N.m"), "Torque of motor 4", Some(0.0)),
-    real("q[1]", vr::Q[0], Output, Some("rad"), "Angle of crank 1 from +x, counter-clockwise, in (-pi, pi]", None),
-    real("q[2]", vr::Q[1], Output, Some("rad"), "Angle of crank 2", None),
-    real("q[3]", vr::Q[2], Output, Some("rad"), "Angle of crank 3", None),
-    real("q[4]", vr::Q[3], Output, Some("rad"), "Angle of crank 4", None),
-    real("qdot[1]", vr::QDOT[0], Output, Some("rad/s"), "Rate of crank 1", None),
-    real("qdot[2]", vr::QDOT[1], Output, Some("rad/s"), "Rate of crank 2", None),
-    real("qdot[3]", vr::QDOT[2], Output, Some("rad/s"), "Rate of crank 3", None),
-    real("qdot[4]", vr::QDOT[3], Output, Some("rad/s"), "Rate of crank 4", None),
+/// The inputs and outputs, in value-reference order (the parameters follow them).
+const SIGNALS: &[Variable] = &[
+    real(
+        "tau[1]",
+        vr::TAU[0],
+        Input,
+        Some("N.m"),
+        "Torque of motor 1",
+        Some(0.0),
+    ),
+    real(
+        "tau[2]",
+        vr::TAU[1],
+        Input,
+        Some("N.m"),
+        "Torque of motor 2",
+        Some(0.0),
+    ),
+    real(
+        "tau[3]",
+        vr::TAU[2],
+        Input,
+        Some("N.m"),
+        "Torque of motor 3",
+        Some(0.0),
+    ),
+    real(
+        "tau[4]",
+        vr::TAU[3],
+        Input,
+        Some("N.m"),
+        "Torque of motor 4",
+        Some(0.0),
+    ),
+    real(
+        "q[1]",
+        vr::Q[0],
+        Output,
+        Some("rad"),
+        "Angle of crank 1 from +x, counter-clockwise, in (-pi, pi]",
+        None,
+    ),
+    real(
+        "q[2]",
+        vr::Q[1],
+        Output,
+        Some("rad"),
+        "Angle of crank 2",
+        None,
+    ),
+    real(
+        "q[3]",
+        vr::Q[2],
+        Output,
+        Some("rad"),
+        "Angle of crank 3",
+        None,
+    ),
+    real(
+        "q[4]",
+        vr::Q[3],
+        Output,
+        Some("rad"),
+        "Angle of crank 4",
+        None,
+    ),
+    real(
+        "qdot[1]",
+        vr::QDOT[0],
+        Output,
+        Some("rad/s"),
+        "Rate of crank 1",
+        None,
+    ),
+    real(
+        "qdot[2]",
+        vr::QDOT[1],
+        Output,
+        Some("rad/s"),
+        "Rate of crank 2",
+        None,
+    ),
+    real(
+        "qdot[3]",
+        vr::QDOT[2],
+        Output,
+        Some("rad/s"),
+        "Rate of crank 3",
+        None,
+    ),
+    real(
+        "qdot[4]",
+        vr::QDOT[3],
+        Output,
+        Some("rad/s"),
+        "Rate of crank 4",
+        None,
+    ),
     real("X[1]", vr::X[0], Output, Some("m"), "Plate centre x", None),
     real("X[2]", vr::X[1], Output, Some("m"), "Plate centre y", None),
-    real("X[3]", vr::X[2], Output, Some("rad"), "Plate angle theta (0 with the plate axis along +y)", None),
-    real("Xdot[1]", vr::XDOT[0], Output, Some("m/s"), "Plate velocity along x", None),
-    real("Xdot[2]", vr::XDOT[1], Output, Some("m/s"), "Plate velocity along y", None),
-    real("Xdot[3]", vr::XDOT[2], Output, Some("rad/s"), "Plate angular velocity", None),
-    real("X0[1]", vr::X0[0], Parameter, Some("m"), "Initial plate x (the plate starts at rest)", Some(0.0)),
-    real("X0[2]", vr::X0[1], Parameter, Some("m"), "Initial plate y", Some(0.0)),
-    real("X0[3]", vr::X0[2], Parameter, Some("rad"), "Initial plate angle", Some(0.0)),
-    range(real("viscous_friction", vr::VISCOUS_FRICTION, Parameter, Some("N.m.s/rad"), "Viscous friction of each joint", Some(0.0)), 0.0, NO_MAX),
-    range(real("coulomb_friction", vr::COULOMB_FRICTION, Parameter, Some("N.m"), "Coulomb friction torque of each joint", Some(0.0)), 0.0, NO_MAX),
-    range(real("coulomb_smoothing", vr::COULOMB_SMOOTHING, Parameter, Some("rad/s"), "Joint speed below which Coulomb friction is smoothed as tanh(qdot / v)", Some(DEFAULT_COULOMB_SMOOTHING)), 0.0, NO_MAX),
-    range(real("rotor_inertia", vr::ROTOR_INERTIA, Parameter, Some("kg.m2"), "Rotor inertia added to each crank", Some(0.0)), 0.0, NO_MAX),
-    range(real("max_step", vr::MAX_STEP, Parameter, Some("s"), "Largest internal RK4 step: each doStep is split into ceil(h / max_step) equal steps (a step up to 1 ppm longer, as rounding of the time grid makes them, is one). At least 1e-7 s, and a doStep may hold at most 1e7 sub-steps", Some(DEFAULT_MAX_STEP)), MIN_MAX_STEP, NO_MAX),
-    range(real("singularity_margin", vr::SINGULARITY_MARGIN, Parameter, None, "Smallest allowed |sin(phi_i - q_i)| of any chain, in [0, 1); below it doStep is discarded", Some(DEFAULT_SINGULARITY_MARGIN)), 0.0, 1.0),
-    Variable {
-        name: "parameter_file",
-        vr: vr::PARAMETER_FILE,
-        ty: VarType::String,
-        causality: Parameter,
-        variability: Variability::Fixed,
-        initial: Initial::Exact,
-        start: Start::String(""),
-        unit: None,
-        display_unit: None,
-        description: "Mechanism parameter file (TOML or JSON, as read by dualv-model; the format is in documentation/index.html); empty for the built-in Dual-V. A relative path is taken from the resources folder. The friction and rotor parameters above override the file's.",
-        depends_on: &[],
-        initial_depends_on: InitialDependencies::Knowns,
-        min: None,
-        max: None,
-    },
+    real(
+        "X[3]",
+        vr::X[2],
+        Output,
+        Some("rad"),
+        "Plate angle theta (0 with the plate axis along +y)",
+        None,
+    ),
+    real(
+        "Xdot[1]",
+        vr::XDOT[0],
+        Output,
+        Some("m/s"),
+        "Plate velocity along x",
+        None,
+    ),
+    real(
+        "Xdot[2]",
+        vr::XDOT[1],
+        Output,
+        Some("m/s"),
+        "Plate velocity along y",
+        None,
+    ),
+    real(
+        "Xdot[3]",
+        vr::XDOT[2],
+        Output,
+        Some("rad/s"),
+        "Plate angular velocity",
+        None,
+    ),
 ];
+
+/// The variable table: the signals, then the parameters of [`Parameter`].
+const VARIABLES: [Variable; SIGNALS.len() + Parameter::VARIABLES.len()] =
+    dualv_fmi2::parameter::concat(SIGNALS, Parameter::VARIABLES);
 
 const UNITS: &[Unit] = &[
     units::NEWTON_METRE,
@@ -166,5 +225,5 @@ The outputs are valid right after initialization: the plate starts at rest at X0
     units: UNITS,
     enumerations: &[],
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-4 },
-    variables: VARIABLES,
+    variables: &VARIABLES,
 };
