@@ -25,28 +25,10 @@ pub enum Error {
         /// What went wrong.
         message: String,
     },
-    /// An XML file is not well-formed.
-    XmlSyntax {
-        /// The XML file.
-        path: PathBuf,
-        /// 1-based line of the error.
-        line: usize,
-        /// 1-based column of the error.
-        column: usize,
-        /// The innermost open element, if any.
-        element: Option<String>,
-        /// The parser's message.
-        message: String,
-    },
-    /// A `modelDescription.xml` is well-formed but malformed or inconsistent.
-    ModelDescription {
-        /// The file.
-        path: PathBuf,
-        /// The element at fault, e.g. `ModelVariables/ScalarVariable[3] "q[1]"`.
-        element: String,
-        /// What is wrong with it.
-        message: String,
-    },
+    /// A `modelDescription.xml`, or the XML of an SSP file, could not be read: the shared
+    /// reader's error (not well-formed, with line, column and open element; malformed or
+    /// inconsistent, with the element at fault; or unreadable).
+    Description(dualv_fmi2_description::Error),
     /// An SSP system structure description (`.ssd`, `.ssv`) is malformed or inconsistent,
     /// or does not fit the FMUs it references.
     SystemDescription {
@@ -174,24 +156,7 @@ impl fmt::Display for Error {
             Error::Archive { path, message } => {
                 write!(f, "archive {}: {message}", path.display())
             }
-            Error::XmlSyntax {
-                path,
-                line,
-                column,
-                element,
-                message,
-            } => {
-                write!(f, "{}:{line}:{column}: malformed XML", path.display())?;
-                if let Some(element) = element {
-                    write!(f, " inside <{element}>")?;
-                }
-                write!(f, ": {message}")
-            }
-            Error::ModelDescription {
-                path,
-                element,
-                message,
-            } => write!(f, "{}: {element}: {message}", path.display()),
+            Error::Description(e) => e.fmt(f),
             Error::SystemDescription {
                 path,
                 element,
@@ -259,6 +224,8 @@ impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Error::Io { source, .. } => Some(source),
+            // Its message is shown by Display; what lies under it is the reader's source.
+            Error::Description(e) => e.source(),
             _ => None,
         }
     }

@@ -5,6 +5,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use dualv_harness::model_description::Error as DescriptionError;
 use dualv_harness::order::gauss_seidel_order;
 use dualv_harness::{simulate, Algorithm, Error, SimulationOptions, System};
 
@@ -197,7 +198,9 @@ fn every_invalid_system_is_refused_naming_the_element() {
 #[test]
 fn malformed_ssd_reports_the_line() {
     match open("malformed") {
-        Err(Error::XmlSyntax { line, .. }) => assert_eq!(line, 40),
+        Err(Error::Description(DescriptionError::XmlSyntax { line, .. })) => {
+            assert_eq!(line, 40)
+        }
         other => panic!("unexpected {other:?}"),
     }
 }
