@@ -19,7 +19,7 @@ use crate::limits::{quoted, MAX_PROGRAM_DURATION, MAX_TICKS_PER_STEP};
 use crate::outputs::{input_index, Output};
 use crate::parameters::Parameters;
 use crate::program_file;
-use crate::variables::{vr, HOME_Q, INFO};
+use crate::variables::{home_q, vr, INFO};
 
 /// The running part, built at initialization.
 #[derive(Clone, Debug)]
@@ -410,7 +410,7 @@ impl FmiModel for ControllerFmu {
         Ok(ControllerFmu {
             params: Parameters::defaults(),
             resource_dir: env.resource_dir.clone(),
-            q: Joints::from(HOME_Q),
+            q: Joints::from(home_q()),
             start_time: 0.0,
             time: 0.0,
             running: None,

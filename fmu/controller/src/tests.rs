@@ -11,7 +11,7 @@ use dualv_formats::ProgramSpecFiles;
 use crate::controller::ControllerFmu;
 use crate::enumerations::timing;
 use crate::parameters::{Parameter, Parameters, DEFAULT_KD, DEFAULT_KP};
-use crate::variables::{vr, HOME_Q, INFO};
+use crate::variables::{home_q, vr, INFO};
 
 fn env() -> Environment {
     Environment {
@@ -95,8 +95,15 @@ fn start_values_are_the_libraries_defaults() {
     assert_eq!(config.max_joint_error, 0.1);
     assert_eq!(config.torque_limit, 127.0);
     let q = dualv_model::inverse_kinematics(&model, &model.home_pose()).unwrap();
-    for (a, b) in q.iter().zip(HOME_Q) {
-        assert!((a - b).abs() < 1e-12);
+    for (i, a) in q.iter().enumerate() {
+        // The inputs start at home: the model's inverse kinematics, to the bit.
+        let start = c.get_real(vr::Q[i]).unwrap();
+        assert_eq!(
+            a.to_bits(),
+            start.to_bits(),
+            "q[{}]: {a} against {start}",
+            i + 1
+        );
     }
     // The shipped reference program is the library's.
     let shipped = std::fs::read_to_string(
@@ -424,7 +431,8 @@ fn issue_12_documentation_examples_are_real_programs() {
 /// The measured angles of step `n` of a wobbling robot near home [rad].
 fn wobbling_q(n: u32) -> [f64; 4] {
     let w = 1e-4 * (f64::from(n) * 0.01).sin();
-    [HOME_Q[0] + w, HOME_Q[1], HOME_Q[2] - w, HOME_Q[3]]
+    let home = home_q();
+    [home[0] + w, home[1], home[2] - w, home[3]]
 }
 
 /// Runs `steps` steps of 100 us in the call order `order` (true: set q, then read tau;

@@ -8,6 +8,8 @@ use dualv_fmi2::{
     VarType, Variability, Variable,
 };
 
+use dualv_model::{inverse_kinematics, Model};
+
 use crate::enumerations::ENUMERATIONS;
 use crate::parameters::Parameter;
 
@@ -38,13 +40,14 @@ pub mod vr {
     pub const FAULT: u32 = 73;
 }
 
-/// q = IK(home) [rad]: the inputs' start values, so that the FMU also runs alone.
-pub const HOME_Q: [f64; 4] = [
-    0.6485331266956497,
-    2.493059526894143,
-    -2.493059526894143,
-    -0.6485331266956497,
-];
+/// q = IK(home) of the built-in Dual-V [rad]: the inputs' start values, so that the FMU
+/// also runs alone; derived from the model, not copied (NaN, refused at initialization, if
+/// the model could not reach its home pose).
+pub fn home_q() -> [f64; 4] {
+    let model = Model::dual_v();
+    inverse_kinematics(&model, &model.home_pose())
+        .map_or([f64::NAN; 4], |q| [q[0], q[1], q[2], q[3]])
+}
 
 const fn var(
     name: &'static str,
@@ -102,10 +105,10 @@ const fn fed(mut v: Variable) -> Variable {
 
 /// The inputs and outputs, in value-reference order (the parameters follow them).
 const SIGNALS: &[Variable] = &[
-    var("q[1]", vr::Q[0], Real, Input, Some("rad"), "Measured angle of crank 1 (start: the home pose's, so that an input no master has set is the robot at home)", Start::Real(HOME_Q[0])),
-    var("q[2]", vr::Q[1], Real, Input, Some("rad"), "Measured angle of crank 2", Start::Real(HOME_Q[1])),
-    var("q[3]", vr::Q[2], Real, Input, Some("rad"), "Measured angle of crank 3", Start::Real(HOME_Q[2])),
-    var("q[4]", vr::Q[3], Real, Input, Some("rad"), "Measured angle of crank 4", Start::Real(HOME_Q[3])),
+    var("q[1]", vr::Q[0], Real, Input, Some("rad"), "Measured angle of crank 1 (start: the home pose's, so that an input no master has set is the robot at home)", Start::Derived(|| home_q()[0])),
+    var("q[2]", vr::Q[1], Real, Input, Some("rad"), "Measured angle of crank 2", Start::Derived(|| home_q()[1])),
+    var("q[3]", vr::Q[2], Real, Input, Some("rad"), "Measured angle of crank 3", Start::Derived(|| home_q()[2])),
+    var("q[4]", vr::Q[3], Real, Input, Some("rad"), "Measured angle of crank 4", Start::Derived(|| home_q()[3])),
     fed(out("tau[1]", vr::TAU[0], "N.m", "Torque command of motor 1")),
     fed(out("tau[2]", vr::TAU[1], "N.m", "Torque command of motor 2")),
     fed(out("tau[3]", vr::TAU[2], "N.m", "Torque command of motor 3")),
