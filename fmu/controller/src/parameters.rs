@@ -30,22 +30,6 @@ fn library_default(value: fn(&ControllerConfig) -> f64) -> f64 {
     ControllerConfig::for_model(&Model::dual_v()).map_or(f64::NAN, |c| value(&c))
 }
 
-fn default_velocity_cutoff() -> f64 {
-    library_default(|c| c.velocity_cutoff)
-}
-
-fn default_torque_limit() -> f64 {
-    library_default(|c| c.torque_limit)
-}
-
-fn default_period() -> f64 {
-    library_default(|c| c.period)
-}
-
-fn default_max_joint_error() -> f64 {
-    library_default(|c| c.max_joint_error)
-}
-
 dualv_fmi2::parameters! {
     /// The FMU's parameters, as set by the importer.
     pub struct Parameters;
@@ -70,7 +54,7 @@ dualv_fmi2::parameters! {
     velocity_cutoff: f64 = 103 {
         unit: "Hz",
         range: [0.0, NO_MAX],
-        start_from: default_velocity_cutoff,
+        start_from: || library_default(|c| c.velocity_cutoff),
         description: "Cutoff of the low-pass filter that estimates velocities from the measured angles: > 0 and below the Nyquist frequency 0.5 / period",
     },
     /// Timing item.
@@ -103,7 +87,7 @@ dualv_fmi2::parameters! {
     torque_limit: f64 = 108 {
         unit: "N.m",
         range: [0.0, NO_MAX],
-        start_from: default_torque_limit,
+        start_from: || library_default(|c| c.torque_limit),
         description: "Peak torque per motor (> 0); a larger command is scaled down uniformly",
     },
     /// Program text, empty for none.
@@ -115,14 +99,14 @@ dualv_fmi2::parameters! {
     period: f64 = 110 {
         unit: "s",
         range: [MIN_PERIOD, NO_MAX],
-        start_from: default_period,
+        start_from: || library_default(|c| c.period),
         description: PERIOD_DESCRIPTION,
     },
     /// Tracking-error fault limit [rad].
     max_joint_error: f64 = 111 {
         unit: "rad",
         range: [0.0, NO_MAX],
-        start_from: default_max_joint_error,
+        start_from: || library_default(|c| c.max_joint_error),
         description: "Joint tracking error that faults the controller (> 0)",
     },
     /// Mechanism parameter file, empty for the built-in Dual-V.

@@ -524,3 +524,64 @@ macro_rules! parameters {
         }
     };
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PERIOD: Variable = variable(
+        "period",
+        110,
+        VarType::Real,
+        None,
+        Some("s"),
+        "",
+        Start::Real(1e-4),
+        Some((1e-6, f64::INFINITY)),
+    );
+
+    /// A Real is checked against its declared range with inclusive bounds, NaN is outside
+    /// every range, and the message names the variable, the bound and the unit.
+    #[test]
+    fn real_ranges_are_inclusive_and_refuse_nan() {
+        assert_eq!(PERIOD.max, None);
+        assert_eq!(real_range_problem(&PERIOD, 1e-6), None);
+        assert_eq!(
+            real_range_problem(&PERIOD, 1e-20).as_deref(),
+            Some("period: expected at least 1e-6 s but was 1e-20 s")
+        );
+        assert!(real_range_problem(&PERIOD, f64::NAN).is_some());
+        let margin = variable(
+            "m",
+            1,
+            VarType::Real,
+            None,
+            None,
+            "",
+            Start::Real(0.0),
+            Some((0.0, 1.0)),
+        );
+        assert_eq!(real_range_problem(&margin, 1.0), None);
+        assert_eq!(
+            real_range_problem(&margin, 1.5).as_deref(),
+            Some("m: expected a value in [0.0, 1.0] but was 1.5")
+        );
+    }
+
+    /// The table is the signals, then the parameters, in order.
+    #[test]
+    fn concat_keeps_both_tables_in_order() {
+        let a = variable(
+            "a",
+            1,
+            VarType::Real,
+            None,
+            None,
+            "",
+            Start::Real(0.0),
+            None,
+        );
+        let all: [Variable; 3] = concat(&[a], &[PERIOD, a]);
+        assert_eq!(all.map(|v| v.vr), [1, 110, 1]);
+    }
+}

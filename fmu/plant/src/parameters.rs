@@ -22,22 +22,6 @@ fn built_in(value: fn(&Drive) -> f64) -> f64 {
     value(&Model::dual_v().drive)
 }
 
-fn default_viscous_friction() -> f64 {
-    built_in(|d| d.viscous_friction)
-}
-
-fn default_coulomb_friction() -> f64 {
-    built_in(|d| d.coulomb_friction)
-}
-
-fn default_coulomb_smoothing() -> f64 {
-    built_in(|d| d.coulomb_smoothing)
-}
-
-fn default_rotor_inertia() -> f64 {
-    built_in(|d| d.rotor_inertia)
-}
-
 dualv_fmi2::parameters! {
     /// The FMU's parameters, as set by the importer.
     pub struct Parameters;
@@ -69,28 +53,28 @@ dualv_fmi2::parameters! {
     viscous_friction: f64 = 111 {
         unit: "N.m.s/rad",
         range: [0.0, NO_MAX],
-        start_from: default_viscous_friction,
+        start_from: || built_in(|d| d.viscous_friction),
         description: "Viscous friction of each joint",
     },
     /// Coulomb friction [N m].
     coulomb_friction: f64 = 112 {
         unit: "N.m",
         range: [0.0, NO_MAX],
-        start_from: default_coulomb_friction,
+        start_from: || built_in(|d| d.coulomb_friction),
         description: "Coulomb friction torque of each joint",
     },
     /// Coulomb smoothing speed [rad/s].
     coulomb_smoothing: f64 = 113 {
         unit: "rad/s",
         range: [0.0, NO_MAX],
-        start_from: default_coulomb_smoothing,
+        start_from: || built_in(|d| d.coulomb_smoothing),
         description: "Joint speed below which Coulomb friction is smoothed as tanh(qdot / v)",
     },
     /// Rotor inertia [kg m^2].
     rotor_inertia: f64 = 114 {
         unit: "kg.m2",
         range: [0.0, NO_MAX],
-        start_from: default_rotor_inertia,
+        start_from: || built_in(|d| d.rotor_inertia),
         description: "Rotor inertia added to each crank",
     },
     /// Largest internal step [s].
