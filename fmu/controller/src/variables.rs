@@ -104,6 +104,7 @@ const fn fed(mut v: Variable) -> Variable {
 }
 
 /// The inputs and outputs, in value-reference order (the parameters follow them).
+#[rustfmt::skip]
 const SIGNALS: &[Variable] = &[
     var("q[1]", vr::Q[0], Real, Input, Some("rad"), "Measured angle of crank 1 (start: the home pose's, so that an input no master has set is the robot at home)", Start::Derived(|| home_q()[0])),
     var("q[2]", vr::Q[1], Real, Input, Some("rad"), "Measured angle of crank 2", Start::Derived(|| home_q()[1])),
