@@ -19,7 +19,8 @@ const NO_MAX: f64 = f64::INFINITY;
 /// and deriving it would change the XML and every closed-loop figure in its last bits. A
 /// test keeps the two within 1e-12.
 pub const DEFAULT_KP: f64 = 1787.5049643080822;
-/// Default kd [N m s/rad], as [`DEFAULT_KP`] (today's computation: 28.449025087093318).
+/// Default kd [N m s/rad], as [`DEFAULT_KP`] (today's computation: 28.449025087093318, two
+/// ulps below).
 pub const DEFAULT_KD: f64 = 28.449025087093325;
 
 /// A default of the control library for the built-in Dual-V

@@ -291,8 +291,8 @@ impl core::fmt::Display for SetError {
 /// `xml_name: "X0[1]"` (default: the field's name), `enumeration: "Timing"` (an `i32`
 /// declared as that Enumeration), `unit: "N.m"`, `range: [min, max]` (`f64::INFINITY`: no
 /// upper bound), `start: value` or `start_from: function` (a `fn() -> f64` evaluated where
-/// the XML is written and the instance created, for a Real derived from a library; default
-/// the type's default), `description: "..."` (the XML's).
+/// the XML is written and the instance created, for a Real derived from a library; one of
+/// the two is required), `description: "..."` (the XML's).
 #[macro_export]
 macro_rules! parameters {
     (@name $field:ident) => { stringify!($field) };
