@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="DualVController"
-  guid="{4d0ae7c7-34b1-cf97-75dc-6890ba32b20e}"
+  guid="{bb0ddf78-cff3-eb53-513b-70cc84e5e1b0}"
   description="Dual-V trajectory generator and controller: closed-shape programs re-timed to C2, joint-space PD with computed feedforward and internal-force projection"
   generationTool="dualv-fmi2 0.1.0"
   variableNamingConvention="structured"
@@ -198,11 +198,11 @@
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="kp" valueReference="101" description="Proportional gain, the same for every joint (eq. 17)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m/rad" min="0.0" start="1787.5049643080822"/>
+      <Real unit="N.m/rad" min="0.0" start="1787.504964308082"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="kd" valueReference="102" description="Derivative gain, the same for every joint (eq. 17)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m.s/rad" min="0.0" start="28.449025087093325"/>
+      <Real unit="N.m.s/rad" min="0.0" start="28.449025087093318"/>
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable name="velocity_cutoff" valueReference="103" description="Cutoff of the low-pass filter that estimates velocities from the measured angles: &gt; 0 and below the Nyquist frequency 0.5 / period" causality="parameter" variability="fixed" initial="exact">

@@ -12,17 +12,6 @@ use crate::limits::MIN_PERIOD;
 
 const NO_MAX: f64 = f64::INFINITY;
 
-/// Default kp [N m/rad]: dualv-control's gains for a 20 Hz critically damped slowest mode
-/// (`ControllerConfig::for_model` of the Dual-V), as committed in modelDescription.xml.
-/// Not derived at run time like the other defaults: today's computation gives
-/// 1787.504964308082, one ulp below (a reordering of the model's sums moved the last bit),
-/// and deriving it would change the XML and every closed-loop figure in its last bits. A
-/// test keeps the two within 1e-12.
-pub const DEFAULT_KP: f64 = 1787.5049643080822;
-/// Default kd [N m s/rad], as [`DEFAULT_KP`] (today's computation: 28.449025087093318, two
-/// ulps below).
-pub const DEFAULT_KD: f64 = 28.449025087093325;
-
 /// A default of the control library for the built-in Dual-V
 /// ([`ControllerConfig::for_model`]), so that the table's start values are the library's
 /// and not copies of them; NaN (refused at initialization) if the library refused the
@@ -41,14 +30,14 @@ dualv_fmi2::parameters! {
     kp: f64 = 101 {
         unit: "N.m/rad",
         range: [0.0, NO_MAX],
-        start: DEFAULT_KP,
+        start_from: || library_default(|c| c.kp[0]),
         description: "Proportional gain, the same for every joint (eq. 17)",
     },
     /// kd [N m s/rad].
     kd: f64 = 102 {
         unit: "N.m.s/rad",
         range: [0.0, NO_MAX],
-        start: DEFAULT_KD,
+        start_from: || library_default(|c| c.kd[0]),
         description: "Derivative gain, the same for every joint (eq. 17)",
     },
     /// Velocity filter cutoff [Hz].

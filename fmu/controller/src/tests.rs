@@ -10,7 +10,7 @@ use dualv_formats::ProgramSpecFiles;
 
 use crate::controller::ControllerFmu;
 use crate::enumerations::timing;
-use crate::parameters::{Parameter, Parameters, DEFAULT_KD, DEFAULT_KP};
+use crate::parameters::{Parameter, Parameters};
 use crate::variables::{home_q, vr, INFO};
 
 fn env() -> Environment {
@@ -54,18 +54,9 @@ fn committed_xml_here_and_at_the_root_match_the_variable_table() {
 fn start_values_are_the_libraries_defaults() {
     let model = dualv_model::Model::dual_v();
     let config = dualv_control::ControllerConfig::for_model(&model).unwrap();
-    // The gains are computed from the model's mass matrix: equal up to the rounding of
-    // that computation (a reordering of its sums moves the last bit).
-    assert!(
-        (config.kp[0] - DEFAULT_KP).abs() < 1e-12 * DEFAULT_KP,
-        "{}",
-        config.kp[0]
-    );
-    assert!(
-        (config.kd[0] - DEFAULT_KD).abs() < 1e-12 * DEFAULT_KD,
-        "{}",
-        config.kd[0]
-    );
+    // The gains too are the library's, to the bit (issue 13: defaults derived, not copied).
+    let p = Parameters::defaults();
+    assert_eq!((p.kp, p.kd), (config.kp[0], config.kd[0]));
     // The table derives the other start values from the library: a new instance holds the
     // library's defaults to the bit (and the committed XML, checked above, the same).
     let mut c = ControllerFmu::new(&env()).unwrap();
@@ -376,7 +367,7 @@ fn issue_13_parameter_rows_and_outputs_match_the_variable_table() {
         dualv_control::ControllerConfig::for_model(&dualv_model::Model::dual_v()).unwrap();
     assert_eq!(
         (p.kp, p.period, p.timing),
-        (DEFAULT_KP, library.period, timing::TRAPEZOID)
+        (library.kp[0], library.period, timing::TRAPEZOID)
     );
     assert_eq!(Parameter::ALL.len(), Parameter::VARIABLES.len());
 }
