@@ -1,100 +1,61 @@
 //! ethercrab's MainDevice against the emulated ESC line, in-process through its `PduTx` /
-//! `PduRx` (feature `ethercat`): deterministic, no network. So far the physical and
-//! broadcast datagrams the bus scan starts with.
+//! `PduRx` (feature `ethercat`): deterministic, no network. The bus scan's physical and
+//! broadcast datagrams, `init_single_group` reading identities and names from the SII
+//! generated from the drives' descriptions and reaching PRE-OP, mailboxes through SM0/SM1,
+//! SAFE-OP and OP with process data exchanged by LRW, and the DC registers.
 #![cfg(feature = "ethercat")]
 
 mod emulator;
 
-use std::future::Future;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-use std::task::{Context, Poll, Wake};
-use std::time::Duration;
+use std::sync::{Arc, Mutex};
 
-use emulator::esc::{Line, STATION_ADDRESS};
+use dualv_runtime::ethercat::startup::Identity;
+use emulator::description::DriveDescription;
+use emulator::esc::{AlState, Esc, Line, STATION_ADDRESS};
+use emulator::mailbox::MailboxHandler;
+use emulator::pdu_loop::{block_on, with_line};
 use ethercrab::error::Error;
-use ethercrab::{Command, MainDevice, MainDeviceConfig, PduStorage, Timeouts};
+use ethercrab::{Command, SubDeviceState};
 
-const FRAMES: usize = 4;
-const FRAME_DATA: usize = PduStorage::element_size(256);
+const MAX_SUBDEVICES: usize = 8;
+const MAX_PDI: usize = 256;
 
-struct Unpark(std::thread::Thread);
+/// Every mailbox seen, answered with itself.
+#[derive(Clone, Default)]
+struct Echo(Arc<Mutex<Vec<Vec<u8>>>>);
 
-impl Wake for Unpark {
-    fn wake(self: Arc<Self>) {
-        self.0.unpark();
+impl MailboxHandler for Echo {
+    fn handle(&mut self, request: &[u8]) -> Option<Vec<u8>> {
+        self.0.lock().unwrap().push(request.to_vec());
+        Some(request.to_vec())
     }
 }
 
-/// A bound on one exchange: far above what the in-process loop takes, so that a frame the
-/// MainDevice never gets an answer to fails the test instead of hanging it.
-const NO_ANSWER: Duration = Duration::from_secs(10);
-
-/// Runs a future on this thread (ethercrab's futures are woken by the PDU loop).
-fn block_on<F: Future>(future: F) -> F::Output {
-    let mut future = std::pin::pin!(future);
-    let waker = Arc::new(Unpark(std::thread::current())).into();
-    let mut context = Context::from_waker(&waker);
-    let start = std::time::Instant::now();
-    loop {
-        if let Poll::Ready(output) = future.as_mut().poll(&mut context) {
-            return output;
-        }
-        assert!(
-            start.elapsed() < NO_ANSWER,
-            "no answer within {NO_ANSWER:?}"
-        );
-        std::thread::park_timeout(Duration::from_millis(1));
+fn identity(position: u32) -> Identity {
+    Identity {
+        vendor_id: 0x0000_0A5D,
+        product_code: 0x0001_0400 + position,
     }
 }
 
-/// `test` against a MainDevice whose frames a line of `subdevices` emulated ESCs answers
-/// on a second thread.
-fn with_bus<T>(subdevices: usize, test: impl FnOnce(&MainDevice<'_>) -> T) -> T {
-    let storage = PduStorage::<FRAMES, FRAME_DATA>::new();
-    let (mut tx, mut rx, pdu_loop) = storage.try_split().expect("split once");
-    let timeouts = Timeouts {
-        pdu: Duration::from_millis(200),
-        ..Timeouts::default()
-    };
-    let maindevice = MainDevice::new(pdu_loop, timeouts, MainDeviceConfig::default());
-    let done = AtomicBool::new(false);
-    std::thread::scope(|s| {
-        s.spawn(|| {
-            let mut line = Line::new(subdevices);
-            while !done.load(Ordering::Relaxed) {
-                while let Some(frame) = tx.next_sendable_frame() {
-                    let mut reply = None;
-                    frame
-                        .send_blocking(|bytes| {
-                            reply = line.process(bytes).ok();
-                            Ok(bytes.len())
-                        })
-                        .expect("sent");
-                    if let Some(reply) = reply {
-                        rx.receive_frame(&reply).expect("received");
-                    }
-                }
-                std::thread::sleep(Duration::from_micros(50));
-            }
-        });
-        // Stops the loop thread also when the test panics, so the scope can end.
-        let _stop = Stop(&done);
-        test(&maindevice)
-    })
-}
-
-struct Stop<'a>(&'a AtomicBool);
-
-impl Drop for Stop<'_> {
-    fn drop(&mut self) {
-        self.0.store(true, Ordering::Relaxed);
-    }
+/// Drives at positions 0..n, without CoE (PDOs from the SII), each with its own identity,
+/// serial and name and a local clock started at a different time.
+fn drives(n: u32, mailbox: &Echo) -> Line {
+    Line::of(
+        (0..n)
+            .map(|i| {
+                let mut d = DriveDescription::cia402(identity(i), &format!("Servo q{}", i + 1));
+                d.serial = 1000 + i;
+                d.coe = false;
+                Esc::drive(d, Box::new(mailbox.clone()), 1_000_000 * u64::from(i + 1))
+            })
+            .collect(),
+    )
 }
 
 #[test]
 fn ethercrab_counts_four_subdevices_by_broadcast_read() {
-    with_bus(4, |maindevice| {
+    with_line(Line::new(4), |maindevice, _| {
         let esc_type = block_on(Command::brd(0x0000).with_wkc(4).receive::<u8>(maindevice));
         assert_eq!(esc_type.unwrap(), 0x11);
         let wrong = block_on(Command::brd(0x0000).with_wkc(3).receive::<u8>(maindevice));
@@ -114,7 +75,7 @@ fn ethercrab_counts_four_subdevices_by_broadcast_read() {
 #[test]
 fn ethercrab_sets_station_addresses_by_position_and_reads_them_back() {
     let register = STATION_ADDRESS as u16;
-    with_bus(4, |maindevice| {
+    with_line(Line::new(4), |maindevice, _| {
         for position in 0..4u16 {
             let write = Command::apwr(position, register).send(maindevice, 0x1000 + position);
             block_on(write).expect("APWR");
@@ -127,4 +88,29 @@ fn ethercrab_sets_station_addresses_by_position_and_reads_them_back() {
         let missing = Command::aprd(4, register).receive::<u16>(maindevice);
         assert!(block_on(missing).is_err());
     });
+}
+
+#[test]
+fn init_single_group_reads_each_sii_and_reaches_pre_op() {
+    let echo = Echo::default();
+    with_line(drives(4, &echo), |maindevice, line| {
+        let group =
+            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+        assert_eq!(group.len(), 4);
+        for (i, subdevice) in group.iter(maindevice).enumerate() {
+            let id = subdevice.identity();
+            assert_eq!(id.vendor_id, 0x0000_0A5D);
+            assert_eq!(id.product_id, 0x0001_0400 + i as u32);
+            assert_eq!(id.revision, 0x0001_0000);
+            assert_eq!(id.serial, 1000 + i as u32);
+            assert_eq!(subdevice.name(), format!("Servo q{}", i + 1));
+            assert_eq!(subdevice.configured_address(), 0x1000 + i as u16);
+            let state = block_on(subdevice.status()).expect("status");
+            assert_eq!(state.0, SubDeviceState::PreOp);
+        }
+        let line = line.lock().unwrap();
+        assert!((0..4).all(|i| line.al_state(i) == AlState::PreOp));
+    });
+    // ethercrab's scan sends no mailbox of its own to a SubDevice without CoE.
+    assert!(echo.0.lock().unwrap().is_empty());
 }

@@ -1,8 +1,13 @@
-//! The bus emulator of issue 14, test-only, in parts. So far: the CoE object dictionary of
-//! an emulated CiA 402 drive, and a line of ESCs answering physical and broadcast
-//! datagrams.
-#![allow(dead_code)]
+//! The bus emulator of issue 14, test-only, in parts: the CoE object dictionary of an
+//! emulated CiA 402 drive, a drive's description and the SII EEPROM image generated from
+//! it, and a line of ESCs (registers, AL state machine, SII interface, sync managers and
+//! mailboxes, FMMUs and logical addressing, DC registers).
+#![allow(dead_code, unused_imports)]
 
+pub mod description;
 pub mod dictionary;
 pub mod esc;
 pub mod mailbox;
+#[cfg(feature = "ethercat")]
+pub mod pdu_loop;
+pub mod sii;
