@@ -1,8 +1,9 @@
 //! The object dictionary of an emulated CiA 402 drive in PRE-OP, as its CoE server
-//! answers SDO downloads: the PDO mapping objects and their assignment with the rules of
-//! CiA 301 / ETG.1020 (entries only while the count is 0, the count checked against what
-//! may be mapped, assignments only of mapping objects of their direction), modes of
-//! operation and limits, with the standard abort codes. Test-only: the first part of the
+//! (`coe.rs`) answers SDO downloads and uploads: the PDO mapping objects and their
+//! assignment with the rules of CiA 301 / ETG.1020 (entries only while the count is 0, the
+//! count checked against what may be mapped, assignments only of mapping objects of their
+//! direction), modes of operation and limits, the read-only identity objects (0x1000,
+//! 0x1008, 0x1018, 0x1C00, 0x6061), with the standard abort codes. Test-only: part of the
 //! bus emulator of issue 14.
 
 use std::collections::BTreeMap;
@@ -10,8 +11,15 @@ use std::collections::BTreeMap;
 use dualv_runtime::ethercat::startup::{Identity, SdoValue, SdoWrite};
 use dualv_runtime::ethercat::{Direction, MappedObject};
 
-/// SDO abort codes (CiA 301).
+/// SDO abort codes (CiA 301, ETG.1000.6 Table 41).
 pub mod abort {
+    /// Toggle bit not alternated.
+    pub const TOGGLE_BIT: u32 = 0x0503_0000;
+    /// Client/server command specifier not valid or unknown.
+    pub const INVALID_COMMAND: u32 = 0x0504_0001;
+    /// Unsupported access to an object (here: complete access, which the drive does not
+    /// implement).
+    pub const UNSUPPORTED_ACCESS: u32 = 0x0601_0000;
     /// Attempt to write a read only object.
     pub const READ_ONLY: u32 = 0x0601_0002;
     /// Object does not exist in the object dictionary.
@@ -36,6 +44,26 @@ const MAX_ENTRIES: u8 = 8;
 const MAX_PDO_BITS: u32 = 256;
 /// Modes of operation the emulated drive supports: CSP, CSV, CST.
 const MODES: [i8; 3] = [8, 9, 10];
+/// 0x1000 device type: CiA 402 profile (0x0192) of a servo drive (type 0x02 in bits 16..23,
+/// ETG.6010).
+pub const DEVICE_TYPE: u32 = 0x0002_0192;
+/// 0x1008 in a factory drive. Longer than one 128-byte mailbox holds, as real drives' names
+/// with a firmware version can be, so that reading it takes a segmented upload.
+pub const DEVICE_NAME: &str = "Dual-V emulated CiA 402 servo drive (CSP/CSV/CST, PDO mappings \
+0x1600-0x1603 and 0x1A00-0x1A03), test-only SubDevice of the dualv-runtime bus emulator, issue 14";
+/// Objects that exist but refuse downloads.
+const READ_ONLY_OBJECTS: [u16; 5] = [0x1000, 0x1008, 0x1018, 0x1C00, 0x6061];
+/// The objects of one value at sub-index 0.
+const VARIABLES: [u16; 7] = [0x1000, 0x1008, 0x6060, 0x6061, 0x6072, 0x6073, 0x6076];
+
+/// What SDO access an existing entry allows (CiA 301 access types).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    /// Uploads only.
+    ReadOnly,
+    /// Uploads and downloads.
+    ReadWrite,
+}
 
 /// The objects that may be mapped, with their size [bits] and direction.
 const MAPPABLE: [(u16, u8, Direction); 9] = [
@@ -65,6 +93,14 @@ pub struct Dictionary {
     pub max_torque: u16,
     /// 0x6073 [per mille of the rated current].
     pub max_current: u16,
+    /// 0x6076 motor rated torque [mN m].
+    pub rated_torque: u32,
+    /// 0x1018:03 revision number.
+    pub revision: u32,
+    /// 0x1018:04 serial number.
+    pub serial: u32,
+    /// 0x1008 manufacturer device name (VISIBLE_STRING, no terminator on the wire).
+    pub device_name: String,
 }
 
 fn direction_of_mapping(index: u16) -> Option<Direction> {
@@ -102,6 +138,18 @@ struct List {
 impl List {
     fn live(&self) -> &[u32] {
         &self.entries[..usize::from(self.count)]
+    }
+
+    /// Sub-index 0 as UNSIGNED8, an entry (also one beyond the count: it keeps its value)
+    /// as `bytes` little-endian bytes.
+    fn read(&self, sub: u8, bytes: usize) -> Result<Vec<u8>, u32> {
+        match sub {
+            0 => Ok(vec![self.count]),
+            1..=MAX_ENTRIES => {
+                Ok(self.entries[usize::from(sub) - 1].to_le_bytes()[..bytes].to_vec())
+            }
+            _ => Err(abort::NO_SUBINDEX),
+        }
     }
 
     /// `valid` checks one entry when written, `check` the whole list when the count is set.
@@ -149,19 +197,86 @@ impl Dictionary {
             mode: 0,
             max_torque: 3000,
             max_current: 3000,
+            // The Dual-V's motors: rated_torque = 127 N m in runtime/config/dual-v.toml.
+            rated_torque: 127_000,
+            revision: 1,
+            serial: 0,
+            device_name: DEVICE_NAME.to_string(),
         }
+    }
+
+    /// One SDO upload: the entry's value as it goes on the wire (little-endian, the size of
+    /// its data type), or the abort code of a missing object or sub-index.
+    pub fn upload(&self, index: u16, sub: u8) -> Result<Vec<u8>, u32> {
+        let id = &self.identity;
+        let four = |v: u32| v.to_le_bytes().to_vec();
+        match (index, sub) {
+            (0x1000, 0) => Ok(four(DEVICE_TYPE)),
+            (0x1008, 0) => Ok(self.device_name.as_bytes().to_vec()),
+            (0x1018, 0) | (0x1C00, 0) => Ok(vec![4]),
+            (0x1018, 1..=4) => {
+                let values = [id.vendor_id, id.product_code, self.revision, self.serial];
+                Ok(four(values[usize::from(sub) - 1]))
+            }
+            // Sync manager communication types: SM0 mailbox out (1), SM1 mailbox in (2),
+            // SM2 outputs (3), SM3 inputs (4): the type equals the sub-index.
+            (0x1C00, 1..=4) => Ok(vec![sub]),
+            (0x1600..=0x1603 | 0x1A00..=0x1A03, _) => self.mappings[&index].read(sub, 4),
+            (0x1C12 | 0x1C13, _) => self.assignments[&index].read(sub, 2),
+            (0x6060 | 0x6061, 0) => Ok(vec![self.mode as u8]),
+            (0x6072, 0) => Ok(self.max_torque.to_le_bytes().to_vec()),
+            (0x6073, 0) => Ok(self.max_current.to_le_bytes().to_vec()),
+            (0x6076, 0) => Ok(four(self.rated_torque)),
+            (0x1018 | 0x1C00, _) => Err(abort::NO_SUBINDEX),
+            _ if VARIABLES.contains(&index) => Err(abort::NO_SUBINDEX),
+            _ => Err(abort::NO_OBJECT),
+        }
+    }
+
+    /// The access an entry allows; the abort code of a missing object or sub-index.
+    pub fn access(&self, index: u16, sub: u8) -> Result<Access, u32> {
+        self.upload(index, sub)?;
+        Ok(if READ_ONLY_OBJECTS.contains(&index) {
+            Access::ReadOnly
+        } else {
+            Access::ReadWrite
+        })
+    }
+
+    /// One SDO download as the bytes came in a mailbox: their count gives the data type
+    /// (1, 2 or 4 bytes: every writable entry of this drive is one of them).
+    pub fn download_bytes(&mut self, index: u16, sub: u8, data: &[u8]) -> Result<(), u32> {
+        if self.access(index, sub)? == Access::ReadOnly {
+            return Err(abort::READ_ONLY);
+        }
+        let value = match *data {
+            [b] => SdoValue::U8(b),
+            [b0, b1] => SdoValue::U16(u16::from_le_bytes([b0, b1])),
+            [b0, b1, b2, b3] => SdoValue::U32(u32::from_le_bytes([b0, b1, b2, b3])),
+            _ => return Err(abort::WRONG_LENGTH),
+        };
+        self.download(&SdoWrite {
+            index,
+            subindex: sub,
+            value,
+        })
     }
 
     /// One SDO download; an abort code when the drive refuses it.
     pub fn download(&mut self, write: &SdoWrite) -> Result<(), u32> {
         let (index, sub, value) = (write.index, write.subindex, write.value);
         match index {
-            0x1018 => Err(abort::READ_ONLY),
+            _ if READ_ONLY_OBJECTS.contains(&index) => Err(abort::READ_ONLY),
             0x1600..=0x1603 | 0x1A00..=0x1A03 => self.write_mapping(index, sub, value),
             0x1C12 | 0x1C13 => self.write_assignment(index, sub, value),
-            0x6060 | 0x6072 | 0x6073 if sub != 0 => Err(abort::NO_SUBINDEX),
+            _ if VARIABLES.contains(&index) && sub != 0 => Err(abort::NO_SUBINDEX),
             0x6060 => self.write_mode(value),
             0x6072 | 0x6073 if width(value) != 16 => Err(abort::WRONG_LENGTH),
+            0x6076 if width(value) != 32 => Err(abort::WRONG_LENGTH),
+            0x6076 => {
+                self.rated_torque = raw(value);
+                Ok(())
+            }
             0x6072 => {
                 self.max_torque = raw(value) as u16;
                 Ok(())

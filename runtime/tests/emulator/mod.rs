@@ -3,6 +3,7 @@
 //! datagrams.
 #![allow(dead_code)]
 
+pub mod coe;
 pub mod dictionary;
 pub mod esc;
 pub mod mailbox;
