@@ -9,9 +9,13 @@ mod emulator;
 
 use std::sync::{Arc, Mutex};
 
+use dualv_runtime::ethercat::objects::default_mapping;
 use dualv_runtime::ethercat::startup::Identity;
+use dualv_runtime::ethercat::Direction;
+use emulator::coe::CoeServer;
 use emulator::description::DriveDescription;
-use emulator::esc::{AlState, Esc, Line, STATION_ADDRESS};
+use emulator::dictionary::{abort, Dictionary, DEVICE_NAME};
+use emulator::esc::{AlState, AlStatusCode, Esc, Line, STATION_ADDRESS};
 use emulator::mailbox::MailboxHandler;
 use emulator::pdu_loop::{block_on, with_line};
 use ethercrab::error::Error;
@@ -253,5 +257,99 @@ fn dc_aligns_the_system_times_activates_sync0_and_tx_rx_dc_waits_for_the_next_pu
                 .unwrap()
                 .advance(cycle.next_cycle_wait.as_nanos() as u64);
         }
+    });
+}
+
+/// CoE drives (the CoE server over each drive's dictionary) in their factory state.
+fn coe_drives(n: u32) -> Line {
+    Line::of(
+        (0..n)
+            .map(|i| {
+                let d = DriveDescription::cia402(identity(i), &format!("Servo q{}", i + 1));
+                let server = CoeServer::new(Dictionary::new(d.identity), 128);
+                Esc::drive(d, Box::new(server), 0)
+            })
+            .collect(),
+    )
+}
+
+#[test]
+fn sdo_uploads_and_downloads_pass_through_the_mailbox_to_the_coe_server() {
+    with_line(coe_drives(2), |maindevice, _| {
+        let group =
+            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+        let drive = group.subdevice(maindevice, 1).expect("position 1");
+        let vendor: u32 = block_on(drive.sdo_read(0x1018, 1)).expect("0x1018:1");
+        let product: u32 = block_on(drive.sdo_read(0x1018, 2)).expect("0x1018:2");
+        assert_eq!((vendor, product), (0x0000_0A5D, 0x0001_0401));
+        // Longer than a mailbox: a segmented upload. ethercrab 0.7.1 decodes every SDO
+        // reply's command as an initiate's (codes 1, 2, 3, 4) and so cannot decode the
+        // upload segment response (code 0, CiA 301): it fails after the first segment.
+        // This documents the limitation; it fails when a fixed ethercrab reads the name.
+        let name = block_on(drive.sdo_read::<heapless::String<256>>(0x1008, 0));
+        assert!(
+            matches!(name, Err(Error::Wire(_))) && format!("{name:?}").contains("InvalidValue"),
+            "{name:?} (the name is {DEVICE_NAME:?})"
+        );
+        block_on(drive.sdo_write(0x6060, 0, 10i8)).expect("mode CST");
+        let mode: i8 = block_on(drive.sdo_read(0x6060, 0)).expect("0x6060");
+        assert_eq!(mode, 10);
+        // The drive's refusal comes back as ethercrab's abort.
+        let refused = block_on(drive.sdo_write(0x6060, 0, 99i8));
+        assert!(
+            matches!(refused, Err(Error::Mailbox(ethercrab::error::MailboxError::Aborted { code, .. })) if u32::from(code) == abort::BAD_VALUE),
+            "{refused:?}"
+        );
+    });
+}
+
+#[test]
+fn with_coe_ethercrab_sizes_the_process_data_from_the_pdo_assignment_it_reads_by_sdo() {
+    with_line(coe_drives(4), |maindevice, line| {
+        let group =
+            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+        for subdevice in group.iter(maindevice) {
+            for (assign, pdo, direction) in [
+                (0x1C12u16, 0x1600u16, Direction::Rx),
+                (0x1C13, 0x1A00, Direction::Tx),
+            ] {
+                block_on(subdevice.sdo_write(assign, 0, 0u8)).expect("clear assignment");
+                block_on(subdevice.sdo_write(pdo, 0, 0u8)).expect("clear mapping");
+                let entries = default_mapping(direction);
+                for (sub, entry) in entries.iter().enumerate() {
+                    let value = entry.mapping_value();
+                    block_on(subdevice.sdo_write(pdo, sub as u8 + 1, value)).expect("entry");
+                }
+                block_on(subdevice.sdo_write(pdo, 0, entries.len() as u8)).expect("count");
+                block_on(subdevice.sdo_write(assign, 1, pdo)).expect("assign");
+                block_on(subdevice.sdo_write(assign, 0, 1u8)).expect("assign count");
+            }
+        }
+        let group = block_on(group.into_op(maindevice)).expect("OP");
+        for subdevice in group.iter(maindevice) {
+            assert_eq!(subdevice.inputs_raw().len(), 14);
+            assert_eq!(subdevice.outputs_raw().len(), 5);
+        }
+        let response = block_on(group.tx_rx(maindevice)).expect("tx_rx");
+        assert_eq!(response.working_counter, 12);
+        assert!((0..4).all(|i| line.lock().unwrap().output_writes(i) == 1));
+    });
+}
+
+#[test]
+fn safe_op_is_refused_with_0x001d_when_the_pdo_assignment_is_empty() {
+    // Factory drives: nothing assigned, so ethercrab configures SM2 with 0 bytes and the
+    // drive (expecting its 5-byte RxPDO) refuses SAFE-OP.
+    with_line(coe_drives(1), |maindevice, line| {
+        let group =
+            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+        let refused = block_on(group.into_safe_op(maindevice));
+        assert!(refused.is_err());
+        let line = line.lock().unwrap();
+        assert_eq!(line.al_state(0), AlState::PreOp);
+        assert_eq!(
+            line.escs[0].al_error(),
+            Some(AlStatusCode::InvalidOutputConfiguration)
+        );
     });
 }

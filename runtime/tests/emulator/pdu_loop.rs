@@ -62,6 +62,8 @@ pub fn with_line<T>(line: Line, test: impl FnOnce(&MainDevice<'_>, &Mutex<Line>)
     let (mut tx, mut rx, pdu_loop) = storage.try_split().expect("split once");
     let timeouts = Timeouts {
         pdu: Duration::from_millis(200),
+        // The emulated drives change state at once: a refusal need not wait 5 s.
+        state_transition: Duration::from_secs(1),
         ..Timeouts::default()
     };
     let maindevice = MainDevice::new(pdu_loop, timeouts, config());
