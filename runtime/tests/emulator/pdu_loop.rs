@@ -60,10 +60,16 @@ pub fn config() -> MainDeviceConfig {
 pub fn with_line<T>(line: Line, test: impl FnOnce(&MainDevice<'_>, &Mutex<Line>) -> T) -> T {
     let storage = PduStorage::<FRAMES, FRAME_DATA>::new();
     let (mut tx, mut rx, pdu_loop) = storage.try_split().expect("split once");
+    // The emulated line answers at once, but the machine may be loaded (tests in
+    // parallel, other builds): ethercrab's default 10 ms for an EEPROM read or 30 ms for a
+    // frame are too short for a thread that is not scheduled. These only bound a hang.
+    let bound = Duration::from_secs(2);
     let timeouts = Timeouts {
-        pdu: Duration::from_millis(200),
-        // The emulated drives change state at once: a refusal need not wait 5 s.
-        state_transition: Duration::from_secs(1),
+        state_transition: bound,
+        pdu: bound,
+        eeprom: bound,
+        mailbox_echo: bound,
+        mailbox_response: bound,
         ..Timeouts::default()
     };
     let maindevice = MainDevice::new(pdu_loop, timeouts, config());
