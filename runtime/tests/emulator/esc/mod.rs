@@ -163,6 +163,17 @@ impl Line {
         self.escs[position].al_state()
     }
 
+    /// The AL status code of the SubDevice's last refused request, until acknowledged.
+    pub fn al_error(&self, position: usize) -> Option<AlStatusCode> {
+        self.escs[position].al_error()
+    }
+
+    /// The PDO sizes [bytes] the SubDevice's mapping now has (after its PRE-OP SDOs): SM2
+    /// and SM3 must have them for SAFE-OP (0x001D / 0x001E otherwise).
+    pub fn set_pdo_sizes(&mut self, position: usize, rx: u16, tx: u16) {
+        self.escs[position].set_pdo_sizes(rx, tx);
+    }
+
     /// The SubDevice's SYNC0, if activated.
     pub fn sync0(&self, position: usize) -> Option<Sync0> {
         self.escs[position].sync0()
