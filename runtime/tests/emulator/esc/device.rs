@@ -43,6 +43,15 @@ pub enum Access {
     ReadWrite,
 }
 
+/// What an access reaches: refused (outside the memory, DC registers of an ESC without
+/// DC, a channel the application has not activated), plain memory, or a sync manager
+/// channel (number, configuration, role).
+enum Target {
+    Refused,
+    Plain,
+    Channel(usize, SyncManager, Role),
+}
+
 /// The SubDevice behind an ESC.
 struct Drive {
     description: DriveDescription,
@@ -264,65 +273,75 @@ impl Esc {
         offset + len <= MEMORY && (self.has_dc() || !overlaps(offset, len, dc.start, dc.len()))
     }
 
+    /// What an access of `[offset, offset + len)` reaches.
+    fn target(&self, offset: usize, len: usize) -> Target {
+        if !self.addressable(offset, len) {
+            return Target::Refused;
+        }
+        match self.sync_manager_at(offset, len) {
+            None => Target::Plain,
+            Some((_, _, role)) if !self.pdi_active(role) => Target::Refused,
+            Some((n, sm, role)) => Target::Channel(n, sm, role),
+        }
+    }
+
     /// A read of `[offset, offset + data.len())`; whether the ESC took it (a read of an
     /// empty mailbox, of a write channel or of a channel not yet active is refused).
     pub fn read(&mut self, offset: usize, data: &mut [u8], passage: Passage) -> bool {
         let len = data.len();
-        if !self.addressable(offset, len) {
-            return false;
-        }
-        if let Some((n, sm, role)) = self.sync_manager_at(offset, len) {
-            if !self.pdi_active(role) {
-                return false;
+        match self.target(offset, len) {
+            Target::Refused => false,
+            Target::Plain => {
+                if overlaps(offset, len, dc::SYSTEM_TIME, 8) {
+                    self.clock.refresh(&mut self.registers, passage.forward);
+                }
+                data.copy_from_slice(&self.registers[offset..offset + len]);
+                true
             }
-            match role {
-                Role::MailboxIn if *self.status(n) & MAILBOX_FULL == 0 => return false,
-                Role::MailboxOut | Role::Outputs => return false,
-                Role::MailboxIn | Role::Inputs => {}
+            Target::Channel(n, sm, role) => {
+                match role {
+                    Role::MailboxIn if *self.status(n) & MAILBOX_FULL == 0 => return false,
+                    Role::MailboxOut | Role::Outputs => return false,
+                    Role::MailboxIn | Role::Inputs => {}
+                }
+                data.copy_from_slice(&self.registers[offset..offset + len]);
+                if role == Role::MailboxIn && sm.completes(offset, len) {
+                    *self.status(n) &= !MAILBOX_FULL;
+                    self.present_reply();
+                }
+                true
             }
-            data.copy_from_slice(&self.registers[offset..offset + len]);
-            if role == Role::MailboxIn && sm.completes(offset, len) {
-                *self.status(n) &= !MAILBOX_FULL;
-                self.present_reply();
-            }
-            return true;
         }
-        if overlaps(offset, len, dc::SYSTEM_TIME, 8) {
-            self.clock.refresh(&mut self.registers, passage.forward);
-        }
-        data.copy_from_slice(&self.registers[offset..offset + len]);
-        true
     }
 
     /// A write of `data` at `offset`; whether the ESC took it (a write to a full mailbox,
     /// to a read channel or to a channel not yet active is refused).
     pub fn write(&mut self, offset: usize, data: &[u8], passage: Passage) -> bool {
         let len = data.len();
-        if !self.addressable(offset, len) {
-            return false;
+        match self.target(offset, len) {
+            Target::Refused => false,
+            Target::Plain => {
+                for (i, &byte) in data.iter().enumerate() {
+                    if !read_only(offset + i) {
+                        self.registers[offset + i] = byte;
+                    }
+                }
+                self.after_register_write(offset, data, passage);
+                true
+            }
+            Target::Channel(n, sm, role) => {
+                match role {
+                    Role::MailboxOut if *self.status(n) & MAILBOX_FULL != 0 => return false,
+                    Role::MailboxIn | Role::Inputs => return false,
+                    Role::MailboxOut | Role::Outputs => {}
+                }
+                self.registers[offset..offset + len].copy_from_slice(data);
+                if sm.completes(offset, len) {
+                    self.complete(sm, role);
+                }
+                true
+            }
         }
-        if let Some((n, sm, role)) = self.sync_manager_at(offset, len) {
-            if !self.pdi_active(role) {
-                return false;
-            }
-            match role {
-                Role::MailboxOut if *self.status(n) & MAILBOX_FULL != 0 => return false,
-                Role::MailboxIn | Role::Inputs => return false,
-                Role::MailboxOut | Role::Outputs => {}
-            }
-            self.registers[offset..offset + len].copy_from_slice(data);
-            if sm.completes(offset, len) {
-                self.complete(sm, role);
-            }
-            return true;
-        }
-        for (i, &byte) in data.iter().enumerate() {
-            if !read_only(offset + i) {
-                self.registers[offset + i] = byte;
-            }
-        }
-        self.after_register_write(offset, data, passage);
-        true
     }
 
     /// The MainDevice wrote a channel's last byte: the application takes the mailbox or the
