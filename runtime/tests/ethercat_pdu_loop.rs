@@ -353,3 +353,24 @@ fn safe_op_is_refused_with_0x001d_when_the_pdo_assignment_is_empty() {
         );
     });
 }
+
+#[test]
+fn ethercrab_writes_the_station_alias_into_the_sii_with_the_checksum_the_image_has() {
+    let echo = Echo::default();
+    with_line(drives(2, &echo), |maindevice, line| {
+        let mut group =
+            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+        let generated = line.lock().unwrap().escs[1].sii.clone();
+        let mut drive = group.iter_mut(maindevice).nth(1).expect("position 1");
+        // Rewriting the alias it has (0): ethercrab's own CRC-8 over the header words 0..=6
+        // gives the checksum the image was generated with.
+        block_on(drive.set_alias_address(0)).expect("alias 0");
+        assert_eq!(line.lock().unwrap().escs[1].sii, generated);
+        block_on(drive.set_alias_address(0x4321)).expect("alias 0x4321");
+        let alias = block_on(drive.read_alias_address_from_eeprom(maindevice)).expect("read");
+        assert_eq!(alias, 0x4321);
+        let line = line.lock().unwrap();
+        assert_eq!(line.escs[1].sii[8..10], [0x21, 0x43]);
+        assert_ne!(line.escs[1].sii[14], generated[14]);
+    });
+}
