@@ -457,3 +457,32 @@ fn a_write_to_0x0900_latches_each_ports_receive_time_in_local_time() {
     let (data, _) = exchange(&mut line, FPRD, station(0x1001, 0x0918), &[0; 8]);
     assert_eq!(u64::from_le_bytes(data.try_into().unwrap()), 10_300);
 }
+
+#[test]
+fn frmw_spreads_the_reference_system_time_and_each_esc_adds_its_delay() {
+    let mut line = two_drives();
+    // Drive 1 is one hop (300 ns) behind drive 0: its system time delay 0x0928.
+    exchange(
+        &mut line,
+        FPWR,
+        station(0x1001, 0x0928),
+        &300u32.to_le_bytes(),
+    );
+    line.advance(2_000);
+    // FRMW (14): drive 0 (0x1000) reads its system time into the datagram, drive 1 writes
+    // it: +1 each.
+    let (data, wkc) = exchange(&mut line, 14, station(0x1000, 0x0910), &[0; 8]);
+    assert_eq!(wkc, 2);
+    let reference = u64::from_le_bytes(data.try_into().unwrap());
+    // Drive 0's local clock is 5000 ns ahead; offset 0; the frame entered at bus time
+    // 2000 + the first frame's time on the wire (26 bytes + 2 hops each way).
+    let entered = 2_000 + (16 + 10 + 4 + 2) as u64 * 80 + 2 * 2 * 300;
+    assert_eq!(reference, 5_000 + entered);
+    // Drive 1 took it, plus its delay, as its system time when the datagram passed it.
+    assert_eq!(line.escs[1].system_time(entered + 300), reference + 300);
+    // Its difference register (0x092C): its own time as the datagram passed (9000 +
+    // entered + 300) was 4000 ns ahead of the received time plus delay (5000 + entered +
+    // 300); bit 31 clear: its own was not the smaller.
+    let (diff, _) = exchange(&mut line, FPRD, station(0x1001, 0x092C), &[0; 4]);
+    assert_eq!(u32::from_le_bytes(diff.try_into().unwrap()), 4_000);
+}
