@@ -6,6 +6,8 @@
 
 use std::collections::VecDeque;
 
+use dualv_runtime::ethercat::Direction;
+
 use super::super::description::DriveDescription;
 use super::super::mailbox::{MailboxHandler, MAILBOX_HEADER};
 use super::super::sii;
@@ -150,8 +152,8 @@ impl Esc {
             esc.registers[SUPPORT_FLAGS] = 0x0C;
         }
         esc.pdo_sizes = [
-            description.pdo_bytes(dualv_runtime::ethercat::Direction::Rx),
-            description.pdo_bytes(dualv_runtime::ethercat::Direction::Tx),
+            description.pdo_bytes(Direction::Rx),
+            description.pdo_bytes(Direction::Tx),
         ];
         esc.clock = Clock { local_at_zero };
         esc.drive = Some(Drive {
