@@ -309,20 +309,8 @@ fn with_coe_ethercrab_sizes_the_process_data_from_the_pdo_assignment_it_reads_by
         let group =
             block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
         for subdevice in group.iter(maindevice) {
-            for (assign, pdo, direction) in [
-                (0x1C12u16, 0x1600u16, Direction::Rx),
-                (0x1C13, 0x1A00, Direction::Tx),
-            ] {
-                block_on(subdevice.sdo_write(assign, 0, 0u8)).expect("clear assignment");
-                block_on(subdevice.sdo_write(pdo, 0, 0u8)).expect("clear mapping");
-                let entries = default_mapping(direction);
-                for (sub, entry) in entries.iter().enumerate() {
-                    let value = entry.mapping_value();
-                    block_on(subdevice.sdo_write(pdo, sub as u8 + 1, value)).expect("entry");
-                }
-                block_on(subdevice.sdo_write(pdo, 0, entries.len() as u8)).expect("count");
-                block_on(subdevice.sdo_write(assign, 1, pdo)).expect("assign");
-                block_on(subdevice.sdo_write(assign, 0, 1u8)).expect("assign count");
+            for direction in [Direction::Rx, Direction::Tx] {
+                assign(&subdevice, direction, &default_mapping(direction));
             }
         }
         let group = block_on(group.into_op(maindevice)).expect("OP");
@@ -333,6 +321,62 @@ fn with_coe_ethercrab_sizes_the_process_data_from_the_pdo_assignment_it_reads_by
         let response = block_on(group.tx_rx(maindevice)).expect("tx_rx");
         assert_eq!(response.working_counter, 12);
         assert!((0..4).all(|i| line.lock().unwrap().output_writes(i) == 1));
+    });
+}
+
+/// PRE-OP SDOs: `entries` into the first mapping object of `direction`, assigned alone.
+fn assign<S: std::ops::Deref<Target = ethercrab::SubDevice>>(
+    subdevice: &ethercrab::SubDeviceRef<'_, S>,
+    direction: Direction,
+    entries: &[dualv_runtime::ethercat::MappedObject],
+) {
+    let (assign, pdo) = match direction {
+        Direction::Rx => (0x1C12u16, 0x1600u16),
+        Direction::Tx => (0x1C13, 0x1A00),
+    };
+    block_on(subdevice.sdo_write(assign, 0, 0u8)).expect("clear assignment");
+    block_on(subdevice.sdo_write(pdo, 0, 0u8)).expect("clear mapping");
+    for (sub, entry) in entries.iter().enumerate() {
+        let value = entry.mapping_value();
+        block_on(subdevice.sdo_write(pdo, sub as u8 + 1, value)).expect("entry");
+    }
+    block_on(subdevice.sdo_write(pdo, 0, entries.len() as u8)).expect("count");
+    block_on(subdevice.sdo_write(assign, 1, pdo)).expect("assign");
+    block_on(subdevice.sdo_write(assign, 0, 1u8)).expect("assign count");
+}
+
+#[test]
+fn a_shorter_mapping_needs_the_drive_told_its_pdo_sizes_or_safe_op_is_refused_with_0x001e() {
+    with_line(coe_drives(1), |maindevice, line| {
+        let group =
+            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+        let drive = group.subdevice(maindevice, 0).expect("position 0");
+        assign(&drive, Direction::Rx, &default_mapping(Direction::Rx));
+        // Statusword and position only: 6 bytes instead of 14.
+        assign(&drive, Direction::Tx, &default_mapping(Direction::Tx)[..2]);
+        let refused = block_on(group.into_safe_op(maindevice));
+        assert!(refused.is_err());
+        assert_eq!(
+            line.lock().unwrap().al_error(0),
+            Some(AlStatusCode::InvalidInputConfiguration)
+        );
+    });
+    with_line(coe_drives(1), |maindevice, line| {
+        let group =
+            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+        let drive = group.subdevice(maindevice, 0).expect("position 0");
+        assign(&drive, Direction::Rx, &default_mapping(Direction::Rx));
+        assign(&drive, Direction::Tx, &default_mapping(Direction::Tx)[..2]);
+        line.lock().unwrap().set_pdo_sizes(0, 5, 6);
+        let group = block_on(group.into_op(maindevice)).expect("OP");
+        let drive = group.subdevice(maindevice, 0).expect("position 0");
+        assert_eq!(drive.inputs_raw().len(), 6);
+        line.lock()
+            .unwrap()
+            .set_inputs(0, &[0x37, 0x02, 0x10, 0x20, 0x30, 0x40]);
+        let response = block_on(group.tx_rx(maindevice)).expect("tx_rx");
+        assert_eq!(response.working_counter, 3);
+        assert_eq!(*drive.inputs_raw(), [0x37, 0x02, 0x10, 0x20, 0x30, 0x40]);
     });
 }
 
