@@ -22,7 +22,7 @@ use ethercrab::error::Error;
 use std::time::Duration;
 
 use ethercrab::subdevice_group::DcConfiguration;
-use ethercrab::{Command, DcSync, SubDeviceState};
+use ethercrab::{Command, DcSync, MainDevice, SubDeviceGroup, SubDeviceState};
 
 const MAX_SUBDEVICES: usize = 8;
 const MAX_PDI: usize = 256;
@@ -345,16 +345,21 @@ fn assign<S: std::ops::Deref<Target = ethercrab::SubDevice>>(
     block_on(subdevice.sdo_write(assign, 0, 1u8)).expect("assign count");
 }
 
+/// One CoE drive in PRE-OP with the default RxPDO and a TxPDO of statusword and position
+/// only (6 bytes instead of 14).
+fn pre_op_with_short_tx(maindevice: &MainDevice<'_>) -> SubDeviceGroup<MAX_SUBDEVICES, MAX_PDI> {
+    let group =
+        block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+    let drive = group.subdevice(maindevice, 0).expect("position 0");
+    assign(&drive, Direction::Rx, &default_mapping(Direction::Rx));
+    assign(&drive, Direction::Tx, &default_mapping(Direction::Tx)[..2]);
+    group
+}
+
 #[test]
 fn a_shorter_mapping_needs_the_drive_told_its_pdo_sizes_or_safe_op_is_refused_with_0x001e() {
     with_line(coe_drives(1), |maindevice, line| {
-        let group =
-            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
-        let drive = group.subdevice(maindevice, 0).expect("position 0");
-        assign(&drive, Direction::Rx, &default_mapping(Direction::Rx));
-        // Statusword and position only: 6 bytes instead of 14.
-        assign(&drive, Direction::Tx, &default_mapping(Direction::Tx)[..2]);
-        let refused = block_on(group.into_safe_op(maindevice));
+        let refused = block_on(pre_op_with_short_tx(maindevice).into_safe_op(maindevice));
         assert!(refused.is_err());
         assert_eq!(
             line.lock().unwrap().al_error(0),
@@ -362,11 +367,7 @@ fn a_shorter_mapping_needs_the_drive_told_its_pdo_sizes_or_safe_op_is_refused_wi
         );
     });
     with_line(coe_drives(1), |maindevice, line| {
-        let group =
-            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
-        let drive = group.subdevice(maindevice, 0).expect("position 0");
-        assign(&drive, Direction::Rx, &default_mapping(Direction::Rx));
-        assign(&drive, Direction::Tx, &default_mapping(Direction::Tx)[..2]);
+        let group = pre_op_with_short_tx(maindevice);
         line.lock().unwrap().set_pdo_sizes(0, 5, 6);
         let group = block_on(group.into_op(maindevice)).expect("OP");
         let drive = group.subdevice(maindevice, 0).expect("position 0");
