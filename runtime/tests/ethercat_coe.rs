@@ -420,3 +420,92 @@ fn the_mapping_objects_read_back_what_was_written() {
     let past = sdo(1, &[0x40, 0x00, 0x1A, 0x09, 0, 0, 0, 0]);
     assert_eq!(aborted(&mut s, &past, 0x1A00, 9), 0x0609_0011);
 }
+
+/// The server behind the emulated ESC, driven by ethercrab's MainDevice in-process.
+#[cfg(feature = "ethercat")]
+mod through_ethercrab {
+    use super::*;
+    use emulator::description::{Area, DriveDescription};
+    use emulator::esc::{Esc, Line};
+    use emulator::pdu_loop::{block_on, with_line};
+    use ethercrab::error::{Error, MailboxError};
+    use ethercrab::{MainDevice, SubDeviceGroup, SubIndex};
+
+    fn line(drive: DriveDescription) -> Line {
+        let server = CoeServer::of(&drive);
+        Line::of(vec![Esc::drive(drive, Box::new(server), 0)])
+    }
+
+    fn pre_op(maindevice: &MainDevice<'_>) -> SubDeviceGroup<2, 64> {
+        block_on(maindevice.init_single_group::<2, 64>(|| 0)).expect("init")
+    }
+
+    #[test]
+    fn the_identity_object_reads_what_ethercrab_scanned_from_the_sii() {
+        let mut drive = DriveDescription::cia402(IDENTITY, "Servo q1");
+        drive.serial = 4711;
+        with_line(line(drive), |maindevice, _| {
+            let group = pre_op(maindevice);
+            let subdevice = group.subdevice(maindevice, 0).expect("position 0");
+            let scanned = subdevice.identity();
+            let read = |sub: u8| block_on(subdevice.sdo_read::<u32>(0x1018, sub)).expect("0x1018");
+            assert_eq!(
+                [read(1), read(2), read(3), read(4)],
+                [
+                    scanned.vendor_id,
+                    scanned.product_id,
+                    scanned.revision,
+                    scanned.serial
+                ]
+            );
+            assert_eq!(scanned.serial, 4711);
+        });
+    }
+
+    #[test]
+    fn with_mailboxes_that_hold_it_ethercrab_reads_the_device_name_in_one_normal_upload() {
+        // 256-byte mailboxes: the 160-byte name fits one reply (ethercrab 0.7.1 cannot take
+        // the segments of a longer one: it decodes no upload segment response).
+        let mut drive = DriveDescription::cia402(IDENTITY, "Servo q1");
+        drive.mailbox_out = Area {
+            start: 0x1000,
+            size: 256,
+        };
+        drive.mailbox_in = Area {
+            start: 0x1100,
+            size: 256,
+        };
+        (drive.outputs_start, drive.inputs_start) = (0x1200, 0x1280);
+        with_line(line(drive), |maindevice, _| {
+            let group = pre_op(maindevice);
+            let subdevice = group.subdevice(maindevice, 0).expect("position 0");
+            let name = block_on(subdevice.sdo_read::<heapless::String<256>>(0x1008, 0));
+            assert_eq!(name.expect("0x1008").as_str(), DEVICE_NAME);
+            // A download through the same mailboxes, read back.
+            block_on(subdevice.sdo_write(0x6076, 0, 2000u32)).expect("0x6076");
+            let rated: u32 = block_on(subdevice.sdo_read(0x6076, 0)).expect("0x6076");
+            assert_eq!(rated, 2000);
+        });
+    }
+
+    #[test]
+    fn ethercrab_s_complete_access_read_comes_back_as_the_servers_abort() {
+        let drive = DriveDescription::cia402(IDENTITY, "Servo q1");
+        with_line(line(drive), |maindevice, _| {
+            let group = pre_op(maindevice);
+            let subdevice = group.subdevice(maindevice, 0).expect("position 0");
+            let read = block_on(subdevice.sdo_read::<u16>(0x1C12, SubIndex::Complete));
+            assert!(
+                matches!(
+                    read,
+                    Err(Error::Mailbox(MailboxError::Aborted { code, address: 0x1C12, sub_index: 1 }))
+                        if u32::from(code) == 0x0601_0000
+                ),
+                "{read:?}"
+            );
+            // The mailbox goes on working after the abort.
+            let count: u8 = block_on(subdevice.sdo_read(0x1C12, 0)).expect("0x1C12:00");
+            assert_eq!(count, 0);
+        });
+    }
+}

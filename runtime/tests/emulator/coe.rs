@@ -8,6 +8,7 @@
 //! response that gives the complete size and carries no data, so the value is all in the
 //! segments (ethercrab ignores data in that response; SOEM takes what it carries, here none).
 
+use super::description::DriveDescription;
 use super::dictionary::{abort, Access, Dictionary};
 use super::mailbox::{MailboxHandler, MAILBOX_HEADER, TYPE_COE};
 
@@ -149,6 +150,12 @@ impl CoeServer {
             last_request: None,
             transfer: None,
         }
+    }
+
+    /// The server of a described drive: its dictionary ([`Dictionary::of`]), its replies
+    /// bounded by the mailbox the MainDevice reads (SM1).
+    pub fn of(drive: &DriveDescription) -> CoeServer {
+        CoeServer::new(Dictionary::of(drive), usize::from(drive.mailbox_in.size))
     }
 
     /// One reply mailbox: header (its length, address 0, type, the next counter) and

@@ -11,6 +11,8 @@ use std::collections::BTreeMap;
 use dualv_runtime::ethercat::startup::{Identity, SdoValue, SdoWrite};
 use dualv_runtime::ethercat::{Direction, MappedObject};
 
+use super::description::DriveDescription;
+
 /// SDO abort codes (CiA 301, ETG.1000.6 Table 41).
 pub mod abort {
     /// Toggle bit not alternated.
@@ -202,6 +204,16 @@ impl Dictionary {
             revision: 1,
             serial: 0,
             device_name: DEVICE_NAME.to_string(),
+        }
+    }
+
+    /// A described drive in its factory state: 0x1018 as its SII says (identity, revision,
+    /// serial), so that the MainDevice reads the same by SDO as from the EEPROM.
+    pub fn of(drive: &DriveDescription) -> Dictionary {
+        Dictionary {
+            revision: drive.revision,
+            serial: drive.serial,
+            ..Dictionary::new(drive.identity)
         }
     }
 
