@@ -351,7 +351,7 @@ fn an_abort_from_the_main_device_ends_the_transfer_without_an_answer() {
 }
 
 #[test]
-fn replies_count_one_to_seven_and_a_repeated_request_is_not_executed_again() {
+fn replies_count_one_to_seven_and_a_repeated_request_is_answered_but_not_executed_again() {
     let mut s = server(MAILBOX);
     let counters: Vec<u8> = (0..9)
         .map(|i| {
@@ -361,15 +361,22 @@ fn replies_count_one_to_seven_and_a_repeated_request_is_not_executed_again() {
         .collect();
     assert_eq!(counters, [1, 2, 3, 4, 5, 6, 7, 1, 2]);
     // A segmented upload whose segment request comes twice with the same counter: the
-    // repetition gets no answer and does not advance the transfer.
+    // repetition gets the same answer and does not advance the transfer.
     let mut s = server(16);
     s.dictionary.device_name = "0123456789ABCDEFGHIJ".to_string();
     response(&mut s, &sdo(1, &[0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0]));
     let first = sdo(2, &[0x60, 0, 0, 0, 0, 0, 0, 0]);
-    assert_eq!(response(&mut s, &first)[1..], *b"0123456");
-    assert_eq!(s.handle(&first), None);
+    let answer = s.handle(&first).expect("an answer");
+    assert_eq!(payload(&answer, 3)[3..], *b"0123456");
+    assert_eq!(s.handle(&first), Some(answer), "the repetition's answer");
     let second = response(&mut s, &sdo(3, &[0x70, 0, 0, 0, 0, 0, 0, 0]));
     assert_eq!(second[1..], *b"789ABCD");
+    // The same counter with another request: a MainDevice that counts from 1 again.
+    let upload = sdo(3, &[0x40, 0x72, 0x60, 0x00, 0, 0, 0, 0]);
+    assert_eq!(
+        response(&mut s, &upload),
+        [0x4B, 0x72, 0x60, 0x00, 0xB8, 0x0B, 0, 0]
+    );
     // Counter 0 (a MainDevice that does not count) is never taken for a repetition.
     let zero = sdo(0, &[0x40, 0x72, 0x60, 0x00, 0, 0, 0, 0]);
     assert!(s.handle(&zero).is_some());

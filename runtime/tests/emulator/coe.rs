@@ -2,11 +2,14 @@
 //! and upload over the mailbox, expedited (up to 4 bytes in the initiate service), normal
 //! (the whole value in the initiate service) and segmented, with the toggle bit checked,
 //! abort transfer in both directions with the dictionary's codes, and the mailbox counter
-//! (a repeated request is not executed twice). Complete access is refused with an abort.
+//! (a repeated request is answered again, not executed twice). Complete access is refused
+//! with an abort.
 //!
-//! Answers what ethercrab 0.7.1 and SOEM send: a segmented upload starts with an initiate
+//! Answers what ethercrab 0.7.1 and SOEM send. A segmented upload starts with an initiate
 //! response that gives the complete size and carries no data, so the value is all in the
-//! segments (ethercrab ignores data in that response; SOEM takes what it carries, here none).
+//! segments: SOEM takes what that response carries, ethercrab 0.7.1 ignores it (and cannot
+//! decode an upload segment response at all, command specifier 0 not being one of its
+//! `CoeCommand`s, so through it only values that fit one mailbox can be read).
 
 use super::description::DriveDescription;
 use super::dictionary::{abort, Access, Dictionary};
@@ -105,8 +108,8 @@ pub struct CoeServer {
     mailbox_size: usize,
     /// Counter of the last reply (1..=7 after the first).
     reply_counter: u8,
-    /// Counter of the last request, to recognise a repetition.
-    last_request: Option<u8>,
+    /// The last request and its reply, to recognise and answer a repetition.
+    last: Option<(Vec<u8>, Option<Vec<u8>>)>,
     transfer: Option<Transfer>,
 }
 
@@ -147,7 +150,7 @@ impl CoeServer {
             dictionary,
             mailbox_size,
             reply_counter: 0,
-            last_request: None,
+            last: None,
             transfer: None,
         }
     }
@@ -399,21 +402,15 @@ impl CoeServer {
     }
 }
 
-impl MailboxHandler for CoeServer {
-    fn handle(&mut self, request: &[u8]) -> Option<Vec<u8>> {
+impl CoeServer {
+    /// The reply to one mailbox, executing its service.
+    fn answer(&mut self, request: &[u8]) -> Option<Vec<u8>> {
         if request.len() < MAILBOX_HEADER {
             return Some(self.mailbox_error(mailbox_error::SIZE_TOO_SHORT));
         }
         let length = usize::from(le_u16(&request[0..2]));
-        let (mailbox_type, counter) = (request[5] & 0x0F, (request[5] >> 4) & 0x07);
-        // A non-zero counter equal to the last one is the same request again (ETG.1000.4:
-        // the counter detects duplicates): it was executed and answered once already.
-        if counter != 0 && self.last_request == Some(counter) {
-            return None;
-        }
-        self.last_request = Some(counter);
         let payload = &request[MAILBOX_HEADER..request.len().min(MAILBOX_HEADER + length)];
-        if mailbox_type != TYPE_COE {
+        if request[5] & 0x0F != TYPE_COE {
             return Some(self.mailbox_error(mailbox_error::UNSUPPORTED_PROTOCOL));
         }
         if payload.len() < 2 {
@@ -426,5 +423,23 @@ impl MailboxHandler for CoeServer {
             return Some(self.mailbox_error(mailbox_error::SIZE_TOO_SHORT));
         }
         self.sdo(&payload[2..])
+    }
+}
+
+impl MailboxHandler for CoeServer {
+    fn handle(&mut self, request: &[u8]) -> Option<Vec<u8>> {
+        // A repetition (ETG.1000.4: the counter detects duplicates) is the same mailbox with
+        // the same non-zero counter: answered as before, not executed again. The same
+        // counter with other content is a new request (a MainDevice that started counting
+        // again, as ethercrab does at every init).
+        let counter = request.get(5).map_or(0, |b| (b >> 4) & 0x07);
+        if let Some((last, reply)) = &self.last {
+            if counter != 0 && last == request {
+                return reply.clone();
+            }
+        }
+        let reply = self.answer(request);
+        self.last = Some((request.to_vec(), reply.clone()));
+        reply
     }
 }
