@@ -7,7 +7,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
-echo "== fmpy, libcosimpy, lxml and pytest into .venv"
+echo "== fmpy, libcosimpy, lxml, pytest and pysoem into .venv"
 scripts/setup-python.sh
 
 echo "== chromium (the report's rendering test)"
@@ -27,7 +27,7 @@ export DUALV_FMU_DIR="$root/out/fmu"
 cargo test --workspace --quiet
 
 echo "== the EtherCAT backend's ethercrab side (feature ethercat, off in the workspace build)"
-cargo test --quiet -p dualv-runtime --features ethercat --lib --test ethercat_pdu_loop
+cargo test --quiet -p dualv-runtime --features ethercat --lib --test ethercat_pdu_loop --test ethercat_veth
 
 echo "== FMI interop tests (fmpy, libcosim)"
 .venv/bin/python -m pytest -q tests/interop

@@ -1,0 +1,167 @@
+//! ethercrab's MainDevice over a real raw socket (feature `ethercat`): its std TX/RX task
+//! (`ethercrab::std::tx_rx_task`, an AF_PACKET socket) on one end of a veth pair, the
+//! emulated ESC line served on the other, inside a network namespace the test makes and
+//! deletes. Skipped with the reason where namespaces cannot be made (not root).
+#![cfg(feature = "ethercat")]
+
+mod emulator;
+mod veth;
+
+use std::sync::mpsc;
+use std::time::Duration;
+
+use emulator::esc::{Line, STATION_ADDRESS};
+use ethercrab::error::Error;
+use ethercrab::{Command, MainDevice, MainDeviceConfig, PduStorage, Timeouts};
+use futures_lite::future::block_on;
+use veth::frame_server::FrameServer;
+use veth::namespace::{Namespace, Unavailable, MAINDEVICE_END};
+
+const FRAMES: usize = 4;
+const FRAME_DATA: usize = PduStorage::element_size(256);
+
+/// The namespace, or `None` after printing why the test is skipped.
+fn namespace_or_skip() -> Option<Namespace> {
+    match Namespace::create() {
+        Ok(namespace) => Some(namespace),
+        Err(Unavailable(reason)) => {
+            eprintln!("skipped: {reason}");
+            None
+        }
+    }
+}
+
+/// Releases the MainDevice's PDU loop when the test ends (also by panic), which ends the
+/// TX/RX task, so the scope joining it does not wait forever.
+struct Release<'sto>(Option<MainDevice<'sto>>);
+
+impl Drop for Release<'_> {
+    fn drop(&mut self) {
+        if let Some(maindevice) = self.0.take() {
+            // SAFETY: no SubDevice group of this MainDevice exists or is used afterwards
+            // (the tests here make none), and the storage is not reused.
+            let _ = unsafe { maindevice.release_all() };
+        }
+    }
+}
+
+/// `test` against a MainDevice whose frames go out through ethercrab's raw socket on
+/// `MAINDEVICE_END`, entered into `namespace` on the TX/RX thread.
+fn with_maindevice_over_veth<T>(
+    namespace: &Namespace,
+    test: impl FnOnce(&MainDevice<'_>) -> T,
+) -> T {
+    let storage = PduStorage::<FRAMES, FRAME_DATA>::new();
+    let (tx, rx, pdu_loop) = storage.try_split().expect("split once");
+    let timeouts = Timeouts {
+        pdu: Duration::from_millis(200),
+        ..Timeouts::default()
+    };
+    let release = Release(Some(MainDevice::new(
+        pdu_loop,
+        timeouts,
+        MainDeviceConfig::default(),
+    )));
+    let name = namespace.name();
+    std::thread::scope(|s| {
+        let (ready_tx, ready_rx) = mpsc::channel();
+        let io = s.spawn(move || -> Result<(), String> {
+            Namespace::enter_named(name).map_err(|e| format!("entering {name}: {e}"))?;
+            let task = ethercrab::std::tx_rx_task(MAINDEVICE_END, tx, rx)
+                .map_err(|e| format!("ethercrab raw socket on {MAINDEVICE_END}: {e}"))?;
+            let _ = ready_tx.send(());
+            block_on(task)
+                .map(drop)
+                .map_err(|e| format!("ethercrab TX/RX task: {e}"))
+        });
+        if ready_rx.recv().is_err() {
+            drop(release);
+            panic!("{}", io.join().expect("TX/RX thread").unwrap_err());
+        }
+        let result = test(release.0.as_ref().expect("not yet released"));
+        drop(release);
+        io.join().expect("TX/RX thread").expect("TX/RX task");
+        result
+    })
+}
+
+#[test]
+fn ethercrab_counts_four_subdevices_over_veth() {
+    let Some(namespace) = namespace_or_skip() else {
+        return;
+    };
+    let server = FrameServer::start(&namespace, Line::new(4)).expect("frame server");
+    with_maindevice_over_veth(&namespace, |maindevice| {
+        let esc_type = block_on(Command::brd(0x0000).with_wkc(4).receive::<u8>(maindevice));
+        assert_eq!(esc_type.expect("BRD over veth"), 0x11);
+        let wrong = block_on(Command::brd(0x0000).with_wkc(3).receive::<u8>(maindevice));
+        assert!(
+            matches!(
+                wrong,
+                Err(Error::WorkingCounter {
+                    expected: 3,
+                    received: 4
+                })
+            ),
+            "{wrong:?}"
+        );
+    });
+    // Both answers came through the socket of the line's end, not a shortcut.
+    assert_eq!(server.served(), 2);
+    server.finish().expect("frame server");
+}
+
+#[test]
+fn ethercrab_sets_station_addresses_over_veth_and_the_line_holds_them() {
+    let Some(namespace) = namespace_or_skip() else {
+        return;
+    };
+    let server = FrameServer::start(&namespace, Line::new(4)).expect("frame server");
+    let register = STATION_ADDRESS as u16;
+    with_maindevice_over_veth(&namespace, |maindevice| {
+        for position in 0..4u16 {
+            let write = Command::apwr(position, register).send(maindevice, 0x1000 + position);
+            block_on(write).expect("APWR");
+        }
+        for position in 0..4u16 {
+            let read = Command::fprd(0x1000 + position, register).receive::<u16>(maindevice);
+            assert_eq!(block_on(read).expect("FPRD"), 0x1000 + position);
+        }
+        // No SubDevice answers a fifth position: the frame comes back with working
+        // counter 0.
+        let missing = Command::aprd(4, register).receive::<u16>(maindevice);
+        assert!(block_on(missing).is_err());
+    });
+    // What the frames wrote is in the emulated registers, read without the bus.
+    for (position, esc) in server.line().escs.iter().enumerate() {
+        let address = &esc.registers[STATION_ADDRESS..STATION_ADDRESS + 2];
+        assert_eq!(
+            u16::from_le_bytes([address[0], address[1]]),
+            0x1000 + position as u16
+        );
+    }
+    server.finish().expect("frame server");
+}
+
+#[test]
+fn the_namespace_is_deleted_after_the_test_also_when_it_panics() {
+    let Some(namespace) = namespace_or_skip() else {
+        return;
+    };
+    let name = namespace.name().to_owned();
+    assert!(Namespace::exists(&name), "{name} not made");
+    drop(namespace);
+    assert!(!Namespace::exists(&name), "{name} left behind");
+
+    let mut name = String::new();
+    let failed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let namespace = Namespace::create().expect("made above, so here too");
+        name = namespace.name().to_owned();
+        panic!("a failing test");
+    }));
+    assert!(failed.is_err());
+    assert!(
+        !name.is_empty() && !Namespace::exists(&name),
+        "{name} left behind"
+    );
+}
