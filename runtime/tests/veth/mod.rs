@@ -4,6 +4,7 @@
 //! touches the host's own network namespace.
 #![allow(dead_code)]
 
+pub mod capture;
 pub mod frame_server;
 pub mod namespace;
 pub mod raw_socket;

@@ -9,6 +9,8 @@ use std::sync::atomic::{AtomicU32, Ordering};
 
 use nix::sched::{setns, CloneFlags};
 
+use super::capture::Capture;
+
 /// The veth end the MainDevice (ethercrab, pysoem) opens.
 pub const MAINDEVICE_END: &str = "ecat-main";
 /// The veth end the emulated line is served on.
@@ -22,6 +24,8 @@ static NEXT: AtomicU32 = AtomicU32::new(0);
 #[derive(Debug)]
 pub struct Namespace {
     name: String,
+    /// Dropped before the namespace is deleted.
+    capture: Option<Capture>,
 }
 
 /// Why the namespace could not be made: the test is skipped with this reason.
@@ -44,7 +48,10 @@ impl Namespace {
         );
         ip(&["netns", "add", &name]).map_err(Unavailable)?;
         // From here on, dropping deletes the namespace (and the veth pair in it).
-        let namespace = Namespace { name };
+        let mut namespace = Namespace {
+            name,
+            capture: None,
+        };
         let n = namespace.name.as_str();
         let steps: [&[&str]; 3] = [
             &[
@@ -65,6 +72,9 @@ impl Namespace {
         for step in steps {
             ip(step).map_err(Unavailable)?;
         }
+        // Asked for and failing is the test's failure, not a skip.
+        namespace.capture = Capture::start_if_asked(&namespace.name, MAINDEVICE_END)
+            .unwrap_or_else(|message| panic!("{message}"));
         Ok(namespace)
     }
 
@@ -101,6 +111,7 @@ impl Namespace {
 
 impl Drop for Namespace {
     fn drop(&mut self) {
+        drop(self.capture.take());
         if let Err(message) = ip(&["netns", "del", &self.name]) {
             eprintln!(
                 "could not delete network namespace {}: {message}",
