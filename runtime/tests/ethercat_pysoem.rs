@@ -14,13 +14,11 @@ mod veth;
 use std::path::PathBuf;
 use std::process::Command;
 
-use dualv_runtime::ethercat::startup::Identity;
 use dualv_runtime::ethercat::Direction;
-use emulator::coe::CoeServer;
-use emulator::description::DriveDescription;
 use emulator::dictionary::Dictionary;
-use emulator::esc::{AlState, Esc, Line};
+use emulator::esc::AlState;
 use serde_json::Value;
+use veth::drive_line::{drive_line, image};
 use veth::frame_server::FrameServer;
 use veth::namespace::{Namespace, Unavailable, MAINDEVICE_END};
 
@@ -47,36 +45,6 @@ fn python_with_pysoem() -> Option<PathBuf> {
         return None;
     }
     Some(python)
-}
-
-/// Each position its own identity, so a drive answering at the wrong place shows.
-fn description(position: usize) -> DriveDescription {
-    let identity = Identity {
-        vendor_id: 0x0000_0A5D,
-        product_code: 0x0001_0400 + position as u32,
-    };
-    let mut description = DriveDescription::cia402(identity, &format!("Servo q{}", position + 1));
-    description.serial = 2000 + position as u32;
-    description
-}
-
-fn drive(description: &DriveDescription) -> Esc {
-    let coe = CoeServer::new(
-        Dictionary::new(description.identity),
-        usize::from(description.mailbox_in.size),
-    );
-    Esc::drive(description.clone(), Box::new(coe), 0)
-}
-
-/// A byte image of `len` bytes, different for each position and direction.
-fn image(position: usize, direction: Direction, len: u16) -> Vec<u8> {
-    let base = match direction {
-        Direction::Rx => 0xA0,
-        Direction::Tx => 0x10,
-    };
-    (0..len)
-        .map(|k| base + 0x10 * position as u8 + k as u8)
-        .collect()
 }
 
 fn hex(bytes: &[u8]) -> String {
@@ -121,8 +89,7 @@ fn pysoem_reaches_op_on_the_emulated_drives_over_veth_and_exchanges_their_proces
         Ok(namespace) => namespace,
         Err(Unavailable(reason)) => return eprintln!("skipped: {reason}"),
     };
-    let descriptions: Vec<DriveDescription> = (0..DRIVES).map(description).collect();
-    let line = Line::of(descriptions.iter().map(drive).collect());
+    let (line, descriptions) = drive_line(DRIVES);
     let server = FrameServer::start(&namespace, line).expect("frame server");
     let inputs: Vec<Vec<u8>> = descriptions
         .iter()

@@ -10,15 +10,21 @@ mod veth;
 use std::sync::mpsc;
 use std::time::Duration;
 
-use emulator::esc::{Line, STATION_ADDRESS};
+use dualv_runtime::config::Config;
+use dualv_runtime::ethercat::{crab, plan, Direction, StartupPlan};
+use emulator::description::DriveDescription;
+use emulator::esc::{AlState, Line, STATION_ADDRESS};
 use ethercrab::error::Error;
-use ethercrab::{Command, MainDevice, MainDeviceConfig, PduStorage, Timeouts};
+use ethercrab::{Command, MainDevice, MainDeviceConfig, PduStorage, SubDeviceState, Timeouts};
 use futures_lite::future::block_on;
+use veth::drive_line::{drive_line, image};
 use veth::frame_server::FrameServer;
 use veth::namespace::{Namespace, Unavailable, MAINDEVICE_END};
 
-const FRAMES: usize = 4;
-const FRAME_DATA: usize = PduStorage::element_size(256);
+const FRAMES: usize = 16;
+const FRAME_DATA: usize = PduStorage::element_size(1100);
+const MAX_SUBDEVICES: usize = 8;
+const MAX_PDI: usize = 256;
 
 /// The namespace, or `None` after printing why the test is skipped.
 fn namespace_or_skip() -> Option<Namespace> {
@@ -53,8 +59,11 @@ fn with_maindevice_over_veth<T>(
 ) -> T {
     let storage = PduStorage::<FRAMES, FRAME_DATA>::new();
     let (tx, rx, pdu_loop) = storage.try_split().expect("split once");
+    // Generous: on a loaded machine the emulator's thread may wait for a core, and
+    // ethercrab's default 10 ms for an SII read then runs out (seen here).
     let timeouts = Timeouts {
         pdu: Duration::from_millis(200),
+        eeprom: Duration::from_millis(200),
         ..Timeouts::default()
     };
     let release = Release(Some(MainDevice::new(
@@ -140,6 +149,95 @@ fn ethercrab_sets_station_addresses_over_veth_and_the_line_holds_them() {
             0x1000 + position as u16
         );
     }
+    server.finish().expect("frame server");
+}
+
+/// The runtime's start-up plan for the Dual-V config on these drives (bus cycle 250 us,
+/// above the drives' 125 us minimum).
+fn startup_plan(descriptions: &[DriveDescription]) -> StartupPlan {
+    let mut text =
+        include_str!("../config/dual-v.toml").replace("period_us = 100.0", "period_us = 250.0");
+    text += &format!("\n[ethercat]\ninterface = \"{MAINDEVICE_END}\"\n");
+    for (position, d) in descriptions.iter().enumerate() {
+        text += &format!(
+            "[[ethercat.drive]]\nposition = {position}\nvendor_id = {}\nproduct_code = {}\n",
+            d.identity.vendor_id, d.identity.product_code
+        );
+    }
+    let config = Config::from_toml_str(&text, std::path::Path::new(".")).expect("valid config");
+    plan(
+        config.ethercat.as_ref().expect("[ethercat]"),
+        &config.cycle,
+        &config.drive,
+    )
+}
+
+#[test]
+fn ethercrab_takes_the_emulated_drives_to_op_over_veth_and_exchanges_process_data() {
+    let Some(namespace) = namespace_or_skip() else {
+        return;
+    };
+    let (line, descriptions) = drive_line(4);
+    let server = FrameServer::start(&namespace, line).expect("frame server");
+    let inputs: Vec<Vec<u8>> = (0..4)
+        .map(|p| image(p, Direction::Tx, descriptions[p].pdo_bytes(Direction::Tx)))
+        .collect();
+    let outputs: Vec<Vec<u8>> = (0..4)
+        .map(|p| image(p, Direction::Rx, descriptions[p].pdo_bytes(Direction::Rx)))
+        .collect();
+    const CYCLES: u64 = 10;
+    with_maindevice_over_veth(&namespace, |maindevice| {
+        let group = block_on(
+            maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(ethercrab::std::ethercat_now),
+        )
+        .expect("init_single_group over veth");
+        for (subdevice, d) in group.iter(maindevice).zip(&descriptions) {
+            let identity = subdevice.identity();
+            assert_eq!(
+                (identity.vendor_id, identity.product_id, identity.serial),
+                (d.identity.vendor_id, d.identity.product_code, d.serial)
+            );
+            assert_eq!(subdevice.name(), d.name);
+        }
+        // The runtime's PRE-OP SDOs (PDO assignment and mapping, mode, torque limit), by
+        // CoE through the raw socket: the factory drives have no PDO assigned.
+        let plan = startup_plan(&descriptions);
+        for (subdevice, drive_plan) in group.iter(maindevice).zip(&plan.drives) {
+            block_on(crab::download(&subdevice, drive_plan)).expect("PRE-OP SDOs over veth");
+        }
+        let group = block_on(group.into_op(maindevice)).unwrap_or_else(|e| {
+            let line = server.line();
+            let refused: Vec<String> = (0..4)
+                .map(|p| format!("{p}: {:?} {:?}", line.al_state(p), line.escs[p].al_error()))
+                .collect();
+            panic!("OP over veth: {e}; AL state and error by position: {refused:?}")
+        });
+        for (position, subdevice) in group.iter(maindevice).enumerate() {
+            subdevice
+                .io_raw_mut()
+                .outputs()
+                .copy_from_slice(&outputs[position]);
+            server.line().set_inputs(position, &inputs[position]);
+        }
+        for _ in 0..CYCLES {
+            let response = block_on(group.tx_rx(maindevice)).expect("tx_rx over veth");
+            assert_eq!(response.working_counter, plan.expected_working_counter);
+            assert!(response
+                .subdevice_states
+                .iter()
+                .all(|s| *s == SubDeviceState::Op));
+        }
+        for (position, subdevice) in group.iter(maindevice).enumerate() {
+            assert_eq!(*subdevice.inputs_raw(), *inputs[position]);
+        }
+    });
+    let line = server.line();
+    for (position, expected) in outputs.iter().enumerate() {
+        assert_eq!(line.al_state(position), AlState::Op);
+        assert_eq!(line.outputs(position), expected.as_slice());
+        assert_eq!(line.output_writes(position), CYCLES);
+    }
+    drop(line);
     server.finish().expect("frame server");
 }
 

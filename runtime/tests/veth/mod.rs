@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 pub mod capture;
+pub mod drive_line;
 pub mod frame_server;
 pub mod namespace;
 pub mod raw_socket;
