@@ -15,10 +15,12 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use dualv_runtime::ethercat::Direction;
+use emulator::description::DriveDescription;
 use emulator::dictionary::Dictionary;
 use emulator::esc::AlState;
+use emulator::esc::Line;
 use serde_json::Value;
-use veth::drive_line::{drive_line, image};
+use veth::drive_line::{configured_drive_line, drive_line, image};
 use veth::frame_server::FrameServer;
 use veth::namespace::{Namespace, Unavailable, MAINDEVICE_END};
 
@@ -80,8 +82,22 @@ fn run_pysoem(namespace: &Namespace, python: &PathBuf, outputs: &[Vec<u8>]) -> V
     report
 }
 
+/// Factory drives assign no PDO by CoE: SOEM then takes the process data sizes from the
+/// SII's PDO categories.
 #[test]
-fn pysoem_reaches_op_on_the_emulated_drives_over_veth_and_exchanges_their_process_data() {
+fn pysoem_reaches_op_on_factory_drives_over_veth_with_the_sii_mapping() {
+    pysoem_reaches_op_and_exchanges_process_data(drive_line(DRIVES));
+}
+
+/// Configured drives: SOEM reads 0x1C12/0x1C13 and the mapping objects over CoE.
+#[test]
+fn pysoem_reaches_op_on_configured_drives_over_veth_with_the_mapping_read_by_coe() {
+    pysoem_reaches_op_and_exchanges_process_data(configured_drive_line(DRIVES));
+}
+
+fn pysoem_reaches_op_and_exchanges_process_data(
+    (line, descriptions): (Line, Vec<DriveDescription>),
+) {
     let Some(python) = python_with_pysoem() else {
         return;
     };
@@ -89,7 +105,6 @@ fn pysoem_reaches_op_on_the_emulated_drives_over_veth_and_exchanges_their_proces
         Ok(namespace) => namespace,
         Err(Unavailable(reason)) => return eprintln!("skipped: {reason}"),
     };
-    let (line, descriptions) = drive_line(DRIVES);
     let server = FrameServer::start(&namespace, line).expect("frame server");
     let inputs: Vec<Vec<u8>> = descriptions
         .iter()

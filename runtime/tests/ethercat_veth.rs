@@ -10,14 +10,12 @@ mod veth;
 use std::sync::mpsc;
 use std::time::Duration;
 
-use dualv_runtime::config::Config;
-use dualv_runtime::ethercat::{crab, plan, Direction, StartupPlan};
-use emulator::description::DriveDescription;
+use dualv_runtime::ethercat::{crab, Direction};
 use emulator::esc::{AlState, Line, STATION_ADDRESS};
 use ethercrab::error::Error;
 use ethercrab::{Command, MainDevice, MainDeviceConfig, PduStorage, SubDeviceState, Timeouts};
 use futures_lite::future::block_on;
-use veth::drive_line::{drive_line, image};
+use veth::drive_line::{drive_line, image, startup_plan};
 use veth::frame_server::FrameServer;
 use veth::namespace::{Namespace, Unavailable, MAINDEVICE_END};
 
@@ -150,26 +148,6 @@ fn ethercrab_sets_station_addresses_over_veth_and_the_line_holds_them() {
         );
     }
     server.finish().expect("frame server");
-}
-
-/// The runtime's start-up plan for the Dual-V config on these drives (bus cycle 250 us,
-/// above the drives' 125 us minimum).
-fn startup_plan(descriptions: &[DriveDescription]) -> StartupPlan {
-    let mut text =
-        include_str!("../config/dual-v.toml").replace("period_us = 100.0", "period_us = 250.0");
-    text += &format!("\n[ethercat]\ninterface = \"{MAINDEVICE_END}\"\n");
-    for (position, d) in descriptions.iter().enumerate() {
-        text += &format!(
-            "[[ethercat.drive]]\nposition = {position}\nvendor_id = {}\nproduct_code = {}\n",
-            d.identity.vendor_id, d.identity.product_code
-        );
-    }
-    let config = Config::from_toml_str(&text, std::path::Path::new(".")).expect("valid config");
-    plan(
-        config.ethercat.as_ref().expect("[ethercat]"),
-        &config.cycle,
-        &config.drive,
-    )
 }
 
 #[test]
