@@ -61,6 +61,14 @@ def subdevices_report(master):
     ]
 
 
+def sdo_upload(slave, index, subindex, decode):
+    """The object's value, or what refused it (a real drive may not have 0x1008)."""
+    try:
+        return decode(slave.sdo_read(index, subindex))
+    except (pysoem.SdoError, pysoem.MailboxError, pysoem.WkcError) as error:
+        return {"refused": f"{type(error).__name__}: {error}"}
+
+
 def exchange(master):
     master.send_processdata()
     return master.receive_processdata(10_000)
@@ -74,8 +82,8 @@ def bring_up(master, outputs, cycles, report):
     report["subdevices"] = subdevices_report(master)
     report["sdo"] = [
         {
-            "vendor_id": int.from_bytes(slave.sdo_read(0x1018, 1), "little"),
-            "device_name": slave.sdo_read(0x1008, 0).decode("ascii", "replace"),
+            "vendor_id": sdo_upload(slave, 0x1018, 1, lambda b: int.from_bytes(b, "little")),
+            "device_name": sdo_upload(slave, 0x1008, 0, lambda b: b.decode("ascii", "replace")),
         }
         for slave in master.slaves
     ]
