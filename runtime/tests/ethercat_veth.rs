@@ -13,7 +13,10 @@ use std::time::Duration;
 use dualv_runtime::ethercat::{crab, Direction};
 use emulator::esc::{AlState, Line, STATION_ADDRESS};
 use ethercrab::error::Error;
-use ethercrab::{Command, MainDevice, MainDeviceConfig, PduStorage, SubDeviceState, Timeouts};
+use ethercrab::subdevice_group::DcConfiguration;
+use ethercrab::{
+    Command, DcSync, MainDevice, MainDeviceConfig, PduStorage, SubDeviceState, Timeouts,
+};
 use futures_lite::future::block_on;
 use veth::drive_line::{drive_line, image, startup_plan};
 use veth::frame_server::FrameServer;
@@ -57,18 +60,21 @@ fn with_maindevice_over_veth<T>(
 ) -> T {
     let storage = PduStorage::<FRAMES, FRAME_DATA>::new();
     let (tx, rx, pdu_loop) = storage.try_split().expect("split once");
-    // Generous: on a loaded machine the emulator's thread may wait for a core, and
-    // ethercrab's default 10 ms for an SII read then runs out (seen here).
+    // Generous: they only bound a hang. On the loaded 2-core machine an answer took
+    // longer than ethercrab's 10 ms for an SII read, and once longer than 200 ms while
+    // another test ran the DC synchronisation.
     let timeouts = Timeouts {
-        pdu: Duration::from_millis(200),
-        eeprom: Duration::from_millis(200),
+        pdu: Duration::from_secs(2),
+        eeprom: Duration::from_secs(2),
         ..Timeouts::default()
     };
-    let release = Release(Some(MainDevice::new(
-        pdu_loop,
-        timeouts,
-        MainDeviceConfig::default(),
-    )));
+    // The emulated clocks do not drift: 1000 static synchronisation rounds rather than
+    // 10 000 keep the DC test's traffic small on the shared machine.
+    let config = MainDeviceConfig {
+        dc_static_sync_iterations: 1000,
+        ..MainDeviceConfig::default()
+    };
+    let release = Release(Some(MainDevice::new(pdu_loop, timeouts, config)));
     let name = namespace.name();
     std::thread::scope(|s| {
         let (ready_tx, ready_rx) = mpsc::channel();
@@ -216,6 +222,73 @@ fn ethercrab_takes_the_emulated_drives_to_op_over_veth_and_exchanges_process_dat
         assert_eq!(line.output_writes(position), CYCLES);
     }
     drop(line);
+    server.finish().expect("frame server");
+}
+
+#[test]
+fn ethercrab_configures_dc_over_veth_and_tx_rx_dc_wakes_on_the_sync0_grid() {
+    const CYCLE_NS: u64 = 1_000_000;
+    const CYCLES: usize = 10;
+    let Some(namespace) = namespace_or_skip() else {
+        return;
+    };
+    let (line, descriptions) = drive_line(4);
+    let server = FrameServer::start(&namespace, line).expect("frame server");
+    with_maindevice_over_veth(&namespace, |maindevice| {
+        let mut group = block_on(
+            maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(ethercrab::std::ethercat_now),
+        )
+        .expect("init_single_group over veth");
+        let plan = startup_plan(&descriptions);
+        for (subdevice, drive_plan) in group.iter(maindevice).zip(&plan.drives) {
+            block_on(crab::download(&subdevice, drive_plan)).expect("PRE-OP SDOs over veth");
+        }
+        for mut subdevice in group.iter_mut(maindevice) {
+            subdevice.set_dc_sync(DcSync::Sync0);
+        }
+        let dc = DcConfiguration {
+            start_delay: Duration::from_millis(10),
+            sync0_period: Duration::from_nanos(CYCLE_NS),
+            sync0_shift: Duration::ZERO,
+        };
+        let group = block_on(group.into_pre_op_pdi(maindevice)).expect("PDI");
+        let group = block_on(group.configure_dc_sync(maindevice, dc)).expect("DC over veth");
+        let group = block_on(group.into_op(maindevice)).expect("OP over veth");
+        let sync0 = {
+            let line = server.line();
+            let sync0 = line.sync0(0).expect("SYNC0 active");
+            assert!((1..4).all(|i| line.sync0(i) == Some(sync0)));
+            sync0
+        };
+        assert_eq!(sync0.cycle as u64, CYCLE_NS);
+        let (mut first_time, mut last_time) = (None, 0);
+        let (mut wait, mut slept) = (Duration::ZERO, Duration::ZERO);
+        for _ in 0..CYCLES {
+            // Sleeps between two readings only, so all of them count below.
+            std::thread::sleep(wait);
+            slept += wait;
+            let response = block_on(group.tx_rx_dc(maindevice)).expect("tx_rx_dc over veth");
+            assert_eq!(response.working_counter, plan.expected_working_counter);
+            let cycle = response.extra;
+            assert!(cycle.dc_system_time > last_time);
+            first_time.get_or_insert(cycle.dc_system_time);
+            last_time = cycle.dc_system_time;
+            let wake = cycle.dc_system_time + cycle.next_cycle_wait.as_nanos() as u64;
+            assert_eq!(
+                wake % CYCLE_NS,
+                sync0.start % CYCLE_NS,
+                "wakes on the SYNC0 grid"
+            );
+            wait = cycle.next_cycle_wait;
+        }
+        // The reference's system time ran with the real clock while the MainDevice slept
+        // (the frames' own wire time alone gives tens of microseconds).
+        let ran = Duration::from_nanos(last_time - first_time.expect("cycles"));
+        assert!(
+            ran >= slept,
+            "system time ran {ran:?} while {slept:?} were slept"
+        );
+    });
     server.finish().expect("frame server");
 }
 

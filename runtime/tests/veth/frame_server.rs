@@ -6,7 +6,7 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{mpsc, Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use super::namespace::{Namespace, LINE_END};
 use super::raw_socket::RawSocket;
@@ -99,6 +99,7 @@ fn serve(
     stop: &AtomicBool,
 ) -> Result<(), String> {
     let mut buffer = vec![0; BUFFER];
+    let started = Instant::now();
     while !stop.load(Ordering::Relaxed) {
         let Some(n) = socket
             .receive(&mut buffer)
@@ -106,11 +107,15 @@ fn serve(
         else {
             continue;
         };
+        let mut line = line.lock().map_err(|_| "line poisoned")?;
+        // The bus clock (the ESCs' local clocks, DC) runs with the real one from the
+        // server's start, as the ESCs' clocks run while the MainDevice waits.
+        let elapsed = u64::try_from(started.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        let behind = elapsed.saturating_sub(line.now());
+        line.advance(behind);
         // A frame the line cannot parse is lost, as on a real bus.
-        let reply = line
-            .lock()
-            .map_err(|_| "line poisoned")?
-            .process(&buffer[..n]);
+        let reply = line.process(&buffer[..n]);
+        drop(line);
         if let Ok(reply) = reply {
             socket
                 .send(&reply)
