@@ -22,7 +22,7 @@ use ethercrab::error::Error;
 use std::time::Duration;
 
 use ethercrab::subdevice_group::DcConfiguration;
-use ethercrab::{Command, DcSync, SubDeviceState};
+use ethercrab::{Command, DcSync, MainDevice, SubDeviceGroup, SubDeviceState};
 
 const MAX_SUBDEVICES: usize = 8;
 const MAX_PDI: usize = 256;
@@ -309,20 +309,8 @@ fn with_coe_ethercrab_sizes_the_process_data_from_the_pdo_assignment_it_reads_by
         let group =
             block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
         for subdevice in group.iter(maindevice) {
-            for (assign, pdo, direction) in [
-                (0x1C12u16, 0x1600u16, Direction::Rx),
-                (0x1C13, 0x1A00, Direction::Tx),
-            ] {
-                block_on(subdevice.sdo_write(assign, 0, 0u8)).expect("clear assignment");
-                block_on(subdevice.sdo_write(pdo, 0, 0u8)).expect("clear mapping");
-                let entries = default_mapping(direction);
-                for (sub, entry) in entries.iter().enumerate() {
-                    let value = entry.mapping_value();
-                    block_on(subdevice.sdo_write(pdo, sub as u8 + 1, value)).expect("entry");
-                }
-                block_on(subdevice.sdo_write(pdo, 0, entries.len() as u8)).expect("count");
-                block_on(subdevice.sdo_write(assign, 1, pdo)).expect("assign");
-                block_on(subdevice.sdo_write(assign, 0, 1u8)).expect("assign count");
+            for direction in [Direction::Rx, Direction::Tx] {
+                assign(&subdevice, direction, &default_mapping(direction));
             }
         }
         let group = block_on(group.into_op(maindevice)).expect("OP");
@@ -333,6 +321,63 @@ fn with_coe_ethercrab_sizes_the_process_data_from_the_pdo_assignment_it_reads_by
         let response = block_on(group.tx_rx(maindevice)).expect("tx_rx");
         assert_eq!(response.working_counter, 12);
         assert!((0..4).all(|i| line.lock().unwrap().output_writes(i) == 1));
+    });
+}
+
+/// PRE-OP SDOs: `entries` into the first mapping object of `direction`, assigned alone.
+fn assign<S: std::ops::Deref<Target = ethercrab::SubDevice>>(
+    subdevice: &ethercrab::SubDeviceRef<'_, S>,
+    direction: Direction,
+    entries: &[dualv_runtime::ethercat::MappedObject],
+) {
+    let (assign, pdo) = match direction {
+        Direction::Rx => (0x1C12u16, 0x1600u16),
+        Direction::Tx => (0x1C13, 0x1A00),
+    };
+    block_on(subdevice.sdo_write(assign, 0, 0u8)).expect("clear assignment");
+    block_on(subdevice.sdo_write(pdo, 0, 0u8)).expect("clear mapping");
+    for (sub, entry) in entries.iter().enumerate() {
+        let value = entry.mapping_value();
+        block_on(subdevice.sdo_write(pdo, sub as u8 + 1, value)).expect("entry");
+    }
+    block_on(subdevice.sdo_write(pdo, 0, entries.len() as u8)).expect("count");
+    block_on(subdevice.sdo_write(assign, 1, pdo)).expect("assign");
+    block_on(subdevice.sdo_write(assign, 0, 1u8)).expect("assign count");
+}
+
+/// One CoE drive in PRE-OP with the default RxPDO and a TxPDO of statusword and position
+/// only (6 bytes instead of 14).
+fn pre_op_with_short_tx(maindevice: &MainDevice<'_>) -> SubDeviceGroup<MAX_SUBDEVICES, MAX_PDI> {
+    let group =
+        block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+    let drive = group.subdevice(maindevice, 0).expect("position 0");
+    assign(&drive, Direction::Rx, &default_mapping(Direction::Rx));
+    assign(&drive, Direction::Tx, &default_mapping(Direction::Tx)[..2]);
+    group
+}
+
+#[test]
+fn a_shorter_mapping_needs_the_drive_told_its_pdo_sizes_or_safe_op_is_refused_with_0x001e() {
+    with_line(coe_drives(1), |maindevice, line| {
+        let refused = block_on(pre_op_with_short_tx(maindevice).into_safe_op(maindevice));
+        assert!(refused.is_err());
+        assert_eq!(
+            line.lock().unwrap().al_error(0),
+            Some(AlStatusCode::InvalidInputConfiguration)
+        );
+    });
+    with_line(coe_drives(1), |maindevice, line| {
+        let group = pre_op_with_short_tx(maindevice);
+        line.lock().unwrap().set_pdo_sizes(0, 5, 6);
+        let group = block_on(group.into_op(maindevice)).expect("OP");
+        let drive = group.subdevice(maindevice, 0).expect("position 0");
+        assert_eq!(drive.inputs_raw().len(), 6);
+        line.lock()
+            .unwrap()
+            .set_inputs(0, &[0x37, 0x02, 0x10, 0x20, 0x30, 0x40]);
+        let response = block_on(group.tx_rx(maindevice)).expect("tx_rx");
+        assert_eq!(response.working_counter, 3);
+        assert_eq!(*drive.inputs_raw(), [0x37, 0x02, 0x10, 0x20, 0x30, 0x40]);
     });
 }
 
@@ -351,5 +396,26 @@ fn safe_op_is_refused_with_0x001d_when_the_pdo_assignment_is_empty() {
             line.escs[0].al_error(),
             Some(AlStatusCode::InvalidOutputConfiguration)
         );
+    });
+}
+
+#[test]
+fn ethercrab_writes_the_station_alias_into_the_sii_with_the_checksum_the_image_has() {
+    let echo = Echo::default();
+    with_line(drives(2, &echo), |maindevice, line| {
+        let mut group =
+            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+        let generated = line.lock().unwrap().escs[1].sii.clone();
+        let mut drive = group.iter_mut(maindevice).nth(1).expect("position 1");
+        // Rewriting the alias it has (0): ethercrab's own CRC-8 over the header words 0..=6
+        // gives the checksum the image was generated with.
+        block_on(drive.set_alias_address(0)).expect("alias 0");
+        assert_eq!(line.lock().unwrap().escs[1].sii, generated);
+        block_on(drive.set_alias_address(0x4321)).expect("alias 0x4321");
+        let alias = block_on(drive.read_alias_address_from_eeprom(maindevice)).expect("read");
+        assert_eq!(alias, 0x4321);
+        let line = line.lock().unwrap();
+        assert_eq!(line.escs[1].sii[8..10], [0x21, 0x43]);
+        assert_ne!(line.escs[1].sii[14], generated[14]);
     });
 }
