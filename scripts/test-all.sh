@@ -24,6 +24,8 @@ cargo build --quiet -p dualv-model --no-default-features
 
 echo "== Rust tests (workspace)"
 export DUALV_FMU_DIR="$root/out/fmu"
+# The interop tests that need pysoem and a network namespace fail here instead of skipping.
+export DUALV_REQUIRE_INTEROP=1
 cargo test --workspace --quiet
 
 echo "== the EtherCAT backend's ethercrab side (feature ethercat, off in the workspace build)"

@@ -40,10 +40,10 @@ fn python_with_pysoem() -> Option<PathBuf> {
         .status()
         .is_ok_and(|status| status.success());
     if !imports {
-        eprintln!(
-            "skipped: {} cannot import pysoem (run scripts/setup-python.sh)",
+        veth::skip(&format!(
+            "{} cannot import pysoem (run scripts/setup-python.sh)",
             python.display()
-        );
+        ));
         return None;
     }
     Some(python)
@@ -103,7 +103,7 @@ fn pysoem_reaches_op_and_exchanges_process_data(
     };
     let namespace = match Namespace::create() {
         Ok(namespace) => namespace,
-        Err(Unavailable(reason)) => return eprintln!("skipped: {reason}"),
+        Err(Unavailable(reason)) => return veth::skip(&reason),
     };
     let server = FrameServer::start(&namespace, line).expect("frame server");
     let inputs: Vec<Vec<u8>> = descriptions

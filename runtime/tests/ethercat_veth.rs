@@ -32,7 +32,7 @@ fn namespace_or_skip() -> Option<Namespace> {
     match Namespace::create() {
         Ok(namespace) => Some(namespace),
         Err(Unavailable(reason)) => {
-            eprintln!("skipped: {reason}");
+            veth::skip(&reason);
             None
         }
     }
