@@ -292,7 +292,7 @@ impl Default for FmuConfig {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
-    /// `sim` or `fmu`. Default `sim`.
+    /// `sim`, `fmu` or `ethercat` (feature `ethercat`). Default `sim`.
     #[serde(default = "default_backend")]
     pub backend: String,
     /// The cycle.
@@ -429,12 +429,7 @@ impl Config {
 
     /// Checks every value the types do not.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !matches!(self.backend.as_str(), "sim" | "fmu") {
-            return Err(error(
-                "backend",
-                format!("expected \"sim\" or \"fmu\" but was \"{}\"", self.backend),
-            ));
-        }
+        self.validate_backend()?;
         self.validate_cycle()?;
         if self.drive.len() != DRIVES {
             return Err(error(
@@ -463,6 +458,28 @@ impl Config {
             bus.validate(&self.cycle, &self.drive)?;
         }
         self.validate_sim()
+    }
+
+    /// `sim`, `fmu`, or `ethercat` in a runtime built with the `ethercat` feature and a
+    /// config with an `[ethercat]` section.
+    fn validate_backend(&self) -> Result<(), ConfigError> {
+        match self.backend.as_str() {
+            "sim" | "fmu" => Ok(()),
+            "ethercat" if !cfg!(feature = "ethercat") => Err(error(
+                "backend",
+                "\"ethercat\" needs a runtime built with the ethercat feature \
+                 (cargo build -p dualv-runtime --features ethercat); this one was built without it",
+            )),
+            "ethercat" if self.ethercat.is_none() => Err(error(
+                "backend",
+                "\"ethercat\" needs an [ethercat] section (the interface and the four drives)",
+            )),
+            "ethercat" => Ok(()),
+            other => Err(error(
+                "backend",
+                format!("expected \"sim\", \"fmu\" or \"ethercat\" but was \"{other}\""),
+            )),
+        }
     }
 
     fn validate_cycle(&self) -> Result<(), ConfigError> {

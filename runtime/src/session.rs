@@ -64,6 +64,9 @@ pub struct Report {
     pub last_record_is_stop: bool,
     /// A telemetry write error, if any.
     pub log_error: Option<String>,
+    /// What a fieldbus backend did (exchanges, lost frames, working counters, a drive out
+    /// of OP); none for a simulated backend.
+    pub bus: Option<String>,
 }
 
 /// The statistics file (`telemetry.stats`).
@@ -80,6 +83,8 @@ struct StatsFile<'a> {
     execution_ns: Distribution,
     backend_io_ns: Distribution,
     realtime: Vec<(String, String)>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bus: Option<&'a str>,
 }
 
 impl Report {
@@ -108,6 +113,7 @@ impl Report {
                     (s.name.clone(), r)
                 })
                 .collect(),
+            bus: self.bus.as_deref(),
         };
         serde_json::to_string_pretty(&file).unwrap_or_default()
     }
@@ -129,7 +135,11 @@ impl core::fmt::Display for Report {
         )?;
         writeln!(f, "wake-up latency: {}", self.latency)?;
         writeln!(f, "execution time:  {}", self.execution)?;
-        writeln!(f, "backend I/O:     {}", self.io)
+        writeln!(f, "backend I/O:     {}", self.io)?;
+        match &self.bus {
+            Some(bus) => writeln!(f, "{bus}"),
+            None => Ok(()),
+        }
     }
 }
 
@@ -137,6 +147,40 @@ impl core::fmt::Display for Report {
 enum Backend {
     Sim(Box<SimBus>),
     Fmu(Box<crate::fmu::FmuBus>),
+    #[cfg(feature = "ethercat")]
+    Ethercat(Box<crate::ethercat::EthercatBus>),
+}
+
+impl Backend {
+    /// The backend of `config`, its simulated robot (if any) at rest at `start`.
+    fn of(config: &Config, start: dualv_model::Pose) -> Result<Backend, String> {
+        let text = |e: crate::config::ConfigError| e.to_string();
+        match config.backend.as_str() {
+            "sim" => {
+                let plant = setup::plant_model(config).map_err(text)?;
+                Ok(Backend::Sim(Box::new(
+                    SimBus::new(config, plant, start)
+                        .map_err(|e| format!("sim: the program's start pose: {e}"))?,
+                )))
+            }
+            #[cfg(feature = "ethercat")]
+            "ethercat" => Ok(Backend::Ethercat(Box::new(
+                crate::ethercat::EthercatBus::open(config).map_err(|e| e.to_string())?,
+            ))),
+            _ => Ok(Backend::Fmu(Box::new(crate::fmu::FmuBus::open(
+                config, start,
+            )?))),
+        }
+    }
+
+    /// What a fieldbus did during the run, in words (none for a simulated backend).
+    fn health(&self) -> Option<String> {
+        match self {
+            #[cfg(feature = "ethercat")]
+            Backend::Ethercat(b) => Some(b.describe_health()),
+            _ => None,
+        }
+    }
 }
 
 impl Bus for Backend {
@@ -144,6 +188,8 @@ impl Bus for Backend {
         match self {
             Backend::Sim(b) => b.read(tx),
             Backend::Fmu(b) => b.read(tx),
+            #[cfg(feature = "ethercat")]
+            Backend::Ethercat(b) => b.read(tx),
         }
     }
 
@@ -151,6 +197,8 @@ impl Bus for Backend {
         match self {
             Backend::Sim(b) => b.write(rx),
             Backend::Fmu(b) => b.write(rx),
+            #[cfg(feature = "ethercat")]
+            Backend::Ethercat(b) => b.write(rx),
         }
     }
 }
@@ -177,16 +225,7 @@ pub fn run_session(
     let mut program = setup::program(config, options.program.as_deref()).map_err(text)?;
     let controller = setup::controller_config(config, &model).map_err(text)?;
     let start = program.start_pose();
-    let mut bus = match config.backend.as_str() {
-        "sim" => {
-            let plant = setup::plant_model(config).map_err(text)?;
-            Backend::Sim(Box::new(
-                SimBus::new(config, plant, start)
-                    .map_err(|e| format!("sim: the program's start pose: {e}"))?,
-            ))
-        }
-        _ => Backend::Fmu(Box::new(crate::fmu::FmuBus::open(config, start)?)),
-    };
+    let mut bus = Backend::of(config, start)?;
     let host = host_side(config)?;
     for index in 1.. {
         let tracker = setup::tracker(program.clone(), model.clone(), controller).map_err(text)?;
@@ -340,6 +379,7 @@ fn one_run(
         logged: logged.records,
         last_record_is_stop: logged.last.is_some_and(|r| r.stop == Some(outcome.stop)),
         log_error: logged.error,
+        bus: bus.health(),
     };
     if let Some(path) = &config.telemetry.stats {
         let path = numbered(config.resolve(path), index);

@@ -1,0 +1,358 @@
+//! The `ethercat` backend: the four drives on an EtherCAT bus through ethercrab, as a
+//! [`Bus`]. Built (all allocation, the whole start-up) before the cycle; in the cycle,
+//! `read` makes the one exchange of the cycle (an LRW carrying the RxPDOs the previous
+//! cycle's `write` packed, and returning fresh TxPDOs) and `write` only packs. So a target
+//! torque reaches the drives at the start of the next cycle: one cycle of transport delay,
+//! as the `sim` backend's `delay_cycles = 1`.
+//!
+//! A lost frame, an exchange not answered within half the bus cycle, a wrong working
+//! counter or a drive out of OP make the cycle stale (`safety.max_stale_cycles` in a row
+//! stop the robot); [`BusHealth`] keeps what happened, as plain data, for the report.
+
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use ethercrab::{MainDevice, MainDeviceConfig, PduStorage, SubDeviceState, Timeouts};
+
+use super::block_on::Executor;
+use super::group::{Exchange, OpGroup};
+use super::objects::Direction;
+use super::start::{start_up, DriveLayouts, StartError};
+use super::startup::{check_working_counter, plan, StartupPlan};
+use super::timing::BUS_SHARE;
+use super::transport::{raw_socket, Transport};
+use crate::bus::{Bus, BusFault};
+use crate::config::Config;
+use crate::pdo::{RxPdo, TxPdo, DRIVES};
+
+/// Frames the PDU loop holds at once.
+const FRAMES: usize = 16;
+/// Largest frame payload [bytes] (below a 1500-byte MTU).
+const FRAME_DATA: usize = PduStorage::element_size(1100);
+
+/// How long to wait for an answer to a start-up datagram (SII, mailbox, AL control).
+const PDU_TIMEOUT: Duration = Duration::from_millis(30);
+
+/// How the backend waits for its exchanges.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pace {
+    /// Longest wait for a cycle's exchange: past it the cycle is stale.
+    pub exchange: Duration,
+    /// Longest wait for every drive to reach OP at start-up.
+    pub state_transition: Duration,
+}
+
+impl Pace {
+    /// The product's: an exchange may take [`BUS_SHARE`] of the bus cycle (as
+    /// `timing.rs` planned it), a state change 5 s.
+    pub fn of_bus_cycle(bus_cycle: Duration) -> Pace {
+        Pace {
+            exchange: bus_cycle.mul_f64(BUS_SHARE),
+            state_transition: Duration::from_secs(5),
+        }
+    }
+}
+
+/// What the bus did during the run, plain data written by the cycle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BusHealth {
+    /// Exchanges attempted.
+    pub exchanges: u64,
+    /// Exchanges without an answer in time (a lost frame, a timeout).
+    pub unanswered: u64,
+    /// Exchanges with a wrong working counter.
+    pub wrong_working_counter: u64,
+    /// The last wrong working counter.
+    pub last_wrong_working_counter: Option<u16>,
+    /// The first drive seen out of OP: its bus position and state.
+    pub first_not_op: Option<(u16, SubDeviceState)>,
+    /// Smallest and largest SYNC0-to-frame offset [ns] (with DC).
+    pub sync0_offset_ns: Option<(u64, u64)>,
+}
+
+impl BusHealth {
+    fn record(&mut self, exchange: &Exchange, expected: u16) {
+        if exchange.working_counter != expected {
+            self.wrong_working_counter += 1;
+            self.last_wrong_working_counter = Some(exchange.working_counter);
+        }
+        if self.first_not_op.is_none() {
+            self.first_not_op = exchange.not_op;
+        }
+        if let Some(offset) = exchange.sync0_offset_ns {
+            self.sync0_offset_ns = Some(match self.sync0_offset_ns {
+                Some((lo, hi)) => (lo.min(offset), hi.max(offset)),
+                None => (offset, offset),
+            });
+        }
+    }
+}
+
+/// One drive's place on the bus and its PDO layouts, in joint order.
+#[derive(Clone, Debug)]
+struct JointIo {
+    position: usize,
+    layouts: DriveLayouts,
+}
+
+/// The four drives on an EtherCAT bus.
+pub struct EthercatBus {
+    maindevice: Option<MainDevice<'static>>,
+    group: Option<OpGroup>,
+    joints: [JointIo; DRIVES],
+    plan: StartupPlan,
+    executor: Executor,
+    pace: Pace,
+    transport: Option<JoinHandle<()>>,
+    health: BusHealth,
+}
+
+impl EthercatBus {
+    /// The bus of `config` (`backend = "ethercat"`) on its interface's raw socket, started
+    /// to OP.
+    pub fn open(config: &Config) -> Result<EthercatBus, StartError> {
+        let bus = config.ethercat.as_ref().ok_or(StartError::NoSection)?;
+        let cycle = Duration::from_secs_f64(bus.bus_cycle_us(&config.cycle) * 1e-6);
+        EthercatBus::start(
+            config,
+            raw_socket(&bus.interface),
+            Pace::of_bus_cycle(cycle),
+        )
+    }
+
+    /// The bus of `config`, its frames carried by `transport`, started to OP.
+    pub fn start(
+        config: &Config,
+        transport: Transport,
+        pace: Pace,
+    ) -> Result<EthercatBus, StartError> {
+        let section = config.ethercat.as_ref().ok_or(StartError::NoSection)?;
+        let plan = plan(section, &config.cycle, &config.drive);
+        let layouts = bus_order_layouts(config, &plan)?;
+        // One storage per bus, for the program's life: the MainDevice and the transport
+        // thread share it, and ethercrab's handles borrow it for 'static.
+        let storage: &'static PduStorage<FRAMES, FRAME_DATA> =
+            Box::leak(Box::new(PduStorage::new()));
+        let (tx, rx, pdu_loop) = storage
+            .try_split()
+            .map_err(|()| StartError::Transport("the PDU storage was split twice".into()))?;
+        let thread = transport(tx, rx).map_err(StartError::Transport)?;
+        let timeouts = Timeouts {
+            pdu: PDU_TIMEOUT,
+            state_transition: pace.state_transition,
+            ..Timeouts::default()
+        };
+        let mut backend = EthercatBus {
+            maindevice: Some(MainDevice::new(
+                pdu_loop,
+                timeouts,
+                MainDeviceConfig::default(),
+            )),
+            group: None,
+            joints: joints(&plan, &layouts),
+            plan,
+            executor: Executor::for_this_thread(),
+            pace,
+            transport: Some(thread),
+            health: BusHealth::default(),
+        };
+        // On an error, dropping `backend` stops the transport thread.
+        let period = Duration::from_secs_f64(config.period());
+        let maindevice = backend.maindevice.as_ref().ok_or(StartError::NoSection)?;
+        let group = backend.executor.block_on(start_up(
+            maindevice,
+            &backend.plan,
+            &layouts,
+            period,
+            pace.state_transition,
+        ))?;
+        backend.group = Some(group);
+        // Until the cycle's first write: every drive disabled, in CST.
+        if let Err(fault) = backend.write(&[RxPdo::default(); DRIVES]) {
+            return Err(StartError::Transport(fault.to_string()));
+        }
+        Ok(backend)
+    }
+
+    /// What the bus did so far.
+    pub fn health(&self) -> BusHealth {
+        self.health
+    }
+
+    /// The start-up plan it executed.
+    pub fn plan(&self) -> &StartupPlan {
+        &self.plan
+    }
+
+    /// [`BusHealth`] in words, naming the drives (after the run: it allocates).
+    pub fn describe_health(&self) -> String {
+        let h = &self.health;
+        let mut text = format!(
+            "ethercat: {} exchanges, {} unanswered, {} with a wrong working counter",
+            h.exchanges, h.unanswered, h.wrong_working_counter
+        );
+        if let Some(wkc) = h.last_wrong_working_counter {
+            text += &format!(
+                " (last {wkc}, expected {})",
+                self.plan.expected_working_counter
+            );
+        }
+        if let Some((position, state)) = h.first_not_op {
+            let name = self
+                .plan
+                .drives
+                .iter()
+                .find(|d| d.position == position)
+                .map_or("?", |d| d.name.as_str());
+            text += &format!("; drive {name} at bus position {position} left OP ({state})");
+        }
+        if let Some((lo, hi)) = h.sync0_offset_ns {
+            text += &format!("; SYNC0 to frame {lo}..{hi} ns");
+        }
+        text
+    }
+
+    fn exchange(&mut self) -> Result<(), BusFault> {
+        let (Some(maindevice), Some(group)) = (&self.maindevice, &self.group) else {
+            return Err(BusFault::Failed("ethercat: the bus is not started"));
+        };
+        self.health.exchanges += 1;
+        let deadline = Instant::now() + self.pace.exchange;
+        let exchange = match self
+            .executor
+            .block_on_until(group.exchange(maindevice), deadline)
+        {
+            Some(Ok(exchange)) => exchange,
+            Some(Err(_)) | None => {
+                self.health.unanswered += 1;
+                return Err(BusFault::Stale);
+            }
+        };
+        self.health
+            .record(&exchange, self.plan.expected_working_counter);
+        check_working_counter(&self.plan, exchange.working_counter)?;
+        if exchange.not_op.is_some() {
+            return Err(BusFault::Stale);
+        }
+        Ok(())
+    }
+}
+
+/// Each drive's layouts in bus order (as the plan's drives), checked by the config.
+fn bus_order_layouts(config: &Config, plan: &StartupPlan) -> Result<Vec<DriveLayouts>, StartError> {
+    let section = config.ethercat.as_ref().ok_or(StartError::NoSection)?;
+    plan.drives
+        .iter()
+        .map(|d| {
+            let drive = &section.drive[d.joint];
+            let layout = |direction| {
+                drive
+                    .layout(direction)
+                    .map_err(|error| StartError::Mapping {
+                        drive: d.name.clone(),
+                        direction,
+                        error,
+                    })
+            };
+            Ok(DriveLayouts {
+                position: d.position,
+                rx: layout(Direction::Rx)?,
+                tx: layout(Direction::Tx)?,
+            })
+        })
+        .collect()
+}
+
+fn joints(plan: &StartupPlan, layouts: &[DriveLayouts]) -> [JointIo; DRIVES] {
+    core::array::from_fn(|joint| {
+        let (d, layouts) = plan
+            .drives
+            .iter()
+            .zip(layouts)
+            .find(|(d, _)| d.joint == joint)
+            .expect("the plan holds every joint once");
+        JointIo {
+            position: usize::from(d.position),
+            layouts: layouts.clone(),
+        }
+    })
+}
+
+impl Bus for EthercatBus {
+    fn read(&mut self, tx: &mut [TxPdo; DRIVES]) -> Result<(), BusFault> {
+        self.exchange()?;
+        let (Some(maindevice), Some(group)) = (&self.maindevice, &self.group) else {
+            return Err(BusFault::Failed("ethercat: the bus is not started"));
+        };
+        for (joint, out) in self.joints.iter().zip(tx.iter_mut()) {
+            let unpacked = group.inputs(maindevice, joint.position, |bytes| {
+                joint.layouts.tx.unpack_tx(bytes)
+            });
+            match unpacked {
+                Some(Ok(pdo)) => *out = pdo,
+                _ => return Err(BusFault::Failed("ethercat: a TxPDO not of its layout")),
+            }
+        }
+        Ok(())
+    }
+
+    fn write(&mut self, rx: &[RxPdo; DRIVES]) -> Result<(), BusFault> {
+        let (Some(maindevice), Some(group)) = (&self.maindevice, &self.group) else {
+            return Err(BusFault::Failed("ethercat: the bus is not started"));
+        };
+        for (joint, pdo) in self.joints.iter().zip(rx) {
+            let packed = group.outputs(maindevice, joint.position, |bytes| {
+                joint.layouts.rx.pack_rx(pdo, bytes)
+            });
+            if !matches!(packed, Some(Ok(()))) {
+                return Err(BusFault::Failed(
+                    "ethercat: a target torque outside INTEGER16 per mille",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for EthercatBus {
+    /// Best effort: the group back to INIT (the drives' outputs go to their safe state),
+    /// then the transport thread asked to exit and joined.
+    fn drop(&mut self) {
+        if let (Some(maindevice), Some(group)) = (&self.maindevice, self.group.take()) {
+            let _ = self.executor.block_on(to_init(maindevice, group));
+        }
+        if let Some(maindevice) = self.maindevice.take() {
+            // SAFETY: the group built with this MainDevice was dropped above and nothing
+            // else holds its PDU loop; `release_all` only tells the transport to exit.
+            let _ = unsafe { maindevice.release_all() };
+        }
+        if let Some(thread) = self.transport.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+/// OP -> SAFE-OP -> PRE-OP -> INIT.
+async fn to_init(
+    maindevice: &MainDevice<'_>,
+    group: OpGroup,
+) -> Result<(), ethercrab::error::Error> {
+    match group {
+        OpGroup::Free(g) => {
+            let g = g
+                .into_safe_op(maindevice)
+                .await?
+                .into_pre_op(maindevice)
+                .await?;
+            g.into_init(maindevice).await.map(|_| ())
+        }
+        OpGroup::Dc(g) => {
+            let g = g
+                .into_safe_op(maindevice)
+                .await?
+                .into_pre_op(maindevice)
+                .await?;
+            g.into_init(maindevice).await.map(|_| ())
+        }
+    }
+}
