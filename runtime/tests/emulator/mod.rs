@@ -4,6 +4,7 @@
 //! mailboxes, FMMUs and logical addressing, DC registers).
 #![allow(dead_code, unused_imports)]
 
+pub mod coe;
 pub mod description;
 pub mod dictionary;
 pub mod esc;
