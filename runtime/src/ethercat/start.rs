@@ -7,7 +7,7 @@
 use std::time::{Duration, Instant};
 
 use ethercrab::subdevice_group::{DcConfiguration, PreOpPdi};
-use ethercrab::MainDevice;
+use ethercrab::{DcSync, MainDevice};
 
 use super::crab::{download, SdoRefused};
 use super::group::{GroupIn, OpGroup, MAX_PDI, MAX_SUBDEVICES};
@@ -134,7 +134,7 @@ pub async fn start_up(
     period: Duration,
     state_timeout: Duration,
 ) -> Result<OpGroup, StartError> {
-    let group = maindevice
+    let mut group = maindevice
         .init_single_group::<MAX_SUBDEVICES, MAX_PDI>(ethercrab::std::ethercat_now)
         .await
         .map_err(StartError::Scan)?;
@@ -148,6 +148,12 @@ pub async fn start_up(
             .subdevice(maindevice, usize::from(drive.position))
             .map_err(StartError::Scan)?;
         download(&subdevice, drive).await.map_err(StartError::Sdo)?;
+    }
+    if plan.sync0_period_ns.is_some() {
+        // Which SubDevices configure_dc_sync gives SYNC0: every drive.
+        for mut subdevice in group.iter_mut(maindevice) {
+            subdevice.set_dc_sync(DcSync::Sync0);
+        }
     }
     let transition = |to| move |error| StartError::Transition { to, error };
     let group = group

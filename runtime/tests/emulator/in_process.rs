@@ -38,11 +38,18 @@ pub struct Served {
     pub lrws: u64,
     /// A stretch of lost increments.
     pub lost: Option<LostIncrements>,
+    /// Bus time each LRW lets pass (one bus cycle) [ns], for the DC registers.
+    pub cycle_ns: u64,
 }
 
 impl Served {
-    /// A line and the drives behind it (their first feedback presented).
-    pub fn new(mut line: Line, mut drives: Option<EmulatedDrives>) -> Arc<Mutex<Served>> {
+    /// A line and the drives behind it (their first feedback presented), one bus cycle
+    /// of `cycle_ns` passing with each LRW.
+    pub fn new(
+        mut line: Line,
+        mut drives: Option<EmulatedDrives>,
+        cycle_ns: u64,
+    ) -> Arc<Mutex<Served>> {
         if let Some(d) = drives.as_mut() {
             d.present(&mut line);
         }
@@ -51,12 +58,14 @@ impl Served {
             drives,
             lrws: 0,
             lost: None,
+            cycle_ns,
         }))
     }
 
     /// One frame through the line and the drives' cycle; the answer.
     fn frame(&mut self, bytes: &[u8]) -> Option<Vec<u8>> {
         let mut reply = self.line.process(bytes).ok()?;
+        let lrws = self.lrws;
         for_each_lrw(&mut reply, |wkc| {
             if let Some(lost) = self.lost {
                 if (lost.from..lost.from + lost.count).contains(&self.lrws) {
@@ -65,6 +74,9 @@ impl Served {
             }
             self.lrws += 1;
         });
+        if self.lrws > lrws {
+            self.line.advance(self.cycle_ns);
+        }
         if let Some(drives) = self.drives.as_mut() {
             drives
                 .after_frame(&mut self.line)

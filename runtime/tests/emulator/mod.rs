@@ -7,8 +7,13 @@
 pub mod coe;
 pub mod description;
 pub mod dictionary;
+pub mod drives;
 pub mod esc;
+#[cfg(feature = "ethercat")]
+pub mod in_process;
 pub mod mailbox;
 #[cfg(feature = "ethercat")]
 pub mod pdu_loop;
+#[cfg(feature = "ethercat")]
+pub mod rig;
 pub mod sii;

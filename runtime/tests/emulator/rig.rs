@@ -1,0 +1,133 @@
+//! The `ethercat` backend's test rig: the Dual-V config with `backend = "ethercat"` and
+//! its four drives at positions 0..=3, a line of emulated CiA 402 drives (SII from their
+//! description, CoE over their dictionary, the runtime's sim drives and plant behind),
+//! and a run of the runtime's cycle over it in virtual time.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use dualv_runtime::clock::VirtualClock;
+use dualv_runtime::config::Config;
+use dualv_runtime::cycle::{run, Outcome, Record, Supervisor, Watchdog};
+use dualv_runtime::ethercat::startup::Identity;
+use dualv_runtime::ethercat::{EthercatBus, Pace, StartError};
+use dualv_runtime::setup;
+use dualv_trajectory::Program;
+
+use super::coe::CoeServer;
+use super::description::DriveDescription;
+use super::dictionary::Dictionary;
+use super::drives::EmulatedDrives;
+use super::esc::{Esc, Line};
+use super::in_process::{transport, Served};
+
+/// The drives' identity, as in `ethercat_startup.rs`.
+pub const IDENTITY: Identity = Identity {
+    vendor_id: 0x0000_0A5D,
+    product_code: 0x0001_0402,
+};
+
+/// Bus cycle of the tests [us]: above the drives' default shortest cycle (125 us).
+pub const CYCLE_US: f64 = 250.0;
+
+/// In-process exchanges take microseconds; a loaded test machine may take far longer,
+/// and a virtual-time test must not see that as a lost frame.
+pub const PACE: Pace = Pace {
+    exchange: Duration::from_secs(5),
+    state_transition: Duration::from_secs(10),
+};
+
+const DUAL_V: &str = include_str!("../../config/dual-v.toml");
+
+/// The Dual-V at [`CYCLE_US`] on the `ethercat` backend, `extra` TOML before the
+/// `[ethercat]` section, `drive_tables[j]` added to joint j's `[[ethercat.drive]]` table.
+pub fn bus_config(extra: &str, drive_tables: [&str; 4]) -> Config {
+    let mut text = DUAL_V
+        .replace("backend = \"sim\"", "backend = \"ethercat\"")
+        .replace("period_us = 100.0", &format!("period_us = {CYCLE_US:.1}"));
+    text += extra;
+    text += "\n[ethercat]\ninterface = \"emulated\"\n";
+    for (position, table) in drive_tables.iter().enumerate() {
+        text += &format!(
+            "[[ethercat.drive]]\nposition = {position}\nvendor_id = {}\nproduct_code = {}\n{table}\n",
+            IDENTITY.vendor_id, IDENTITY.product_code,
+        );
+    }
+    Config::from_toml_str(&text, Path::new(".")).expect("a valid config")
+}
+
+/// One emulated drive per identity, position 0 first: CoE over a factory dictionary,
+/// DC, local clocks started 1 ms apart.
+pub fn line_of(identities: &[Identity]) -> Line {
+    Line::of(
+        identities
+            .iter()
+            .zip(1u64..)
+            .map(|(identity, n)| {
+                let description = DriveDescription::cia402(*identity, &format!("Servo {n}"));
+                let mailbox = usize::from(description.mailbox_in.size);
+                let server = CoeServer::new(Dictionary::new(*identity), mailbox);
+                Esc::drive(description, Box::new(server), 1_000_000 * n)
+            })
+            .collect(),
+    )
+}
+
+/// The line of `line`, `config`'s drives and plant behind it at the program's start.
+pub fn served(config: &Config, line: Line, program: &Program) -> Arc<Mutex<Served>> {
+    let drives = EmulatedDrives::new(config, program.start_pose());
+    let cycle_ns = (config.cycle.period_us * 1e3).round() as u64;
+    Served::new(line, Some(drives), cycle_ns)
+}
+
+/// The backend started over `served`.
+pub fn start(config: &Config, served: &Arc<Mutex<Served>>) -> Result<EthercatBus, StartError> {
+    EthercatBus::start(config, transport(served.clone()), PACE)
+}
+
+/// A run over the emulated bus.
+pub struct BusRun {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Every cycle's record.
+    pub records: Vec<Record>,
+    /// The backend after the run (its health).
+    pub bus: EthercatBus,
+}
+
+/// `program` under `config` over the bus of `served`, in virtual time.
+pub fn run_over(
+    config: &Config,
+    program: Program,
+    served: &Arc<Mutex<Served>>,
+) -> Result<BusRun, StartError> {
+    let mut bus = start(config, served)?;
+    let model = setup::model(config).unwrap();
+    let controller = setup::controller_config(config, &model).unwrap();
+    let duration = program.duration();
+    let tracker = setup::tracker(program, model, controller).unwrap();
+    let mut supervisor = Supervisor::new(tracker, config);
+    let period_ns = (config.cycle.period_us * 1e3).round() as u64;
+    let mut watchdog = Watchdog::new(
+        period_ns,
+        (config.cycle.hard_limit_us * 1e3) as u64,
+        config.cycle.max_overruns,
+    );
+    let mut records = Vec::with_capacity((duration / config.period()) as usize + 10_000);
+    let outcome = run(
+        &mut supervisor,
+        &mut bus,
+        &mut VirtualClock::new(),
+        &mut records,
+        &mut watchdog,
+        &mut &AtomicBool::new(false),
+        period_ns,
+    );
+    Ok(BusRun {
+        outcome,
+        records,
+        bus,
+    })
+}
