@@ -30,25 +30,31 @@ const FRAMES: usize = 16;
 /// Largest frame payload [bytes] (below a 1500-byte MTU).
 const FRAME_DATA: usize = PduStorage::element_size(1100);
 
-/// How long to wait for an answer to a start-up datagram (SII, mailbox, AL control).
-const PDU_TIMEOUT: Duration = Duration::from_millis(30);
-
-/// How the backend waits for its exchanges.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// How long the backend waits, and how ethercrab runs the bus.
+#[derive(Clone, Copy, Debug)]
 pub struct Pace {
     /// Longest wait for a cycle's exchange: past it the cycle is stale.
     pub exchange: Duration,
-    /// Longest wait for every drive to reach OP at start-up.
-    pub state_transition: Duration,
+    /// ethercrab's waits at start-up (a datagram's answer, the SII, a mailbox, a state
+    /// change of the group).
+    pub timeouts: Timeouts,
+    /// ethercrab's MainDevice (DC static synchronisation, retries).
+    pub maindevice: MainDeviceConfig,
 }
 
 impl Pace {
     /// The product's: an exchange may take [`BUS_SHARE`] of the bus cycle (as
-    /// `timing.rs` planned it), a state change 5 s.
+    /// `timing.rs` planned it); ethercrab's own waits and configuration, with a 30 ms
+    /// datagram timeout and 5 s for a state change.
     pub fn of_bus_cycle(bus_cycle: Duration) -> Pace {
         Pace {
             exchange: bus_cycle.mul_f64(BUS_SHARE),
-            state_transition: Duration::from_secs(5),
+            timeouts: Timeouts {
+                pdu: Duration::from_millis(30),
+                state_transition: Duration::from_secs(5),
+                ..Timeouts::default()
+            },
+            maindevice: MainDeviceConfig::default(),
         }
     }
 }
@@ -137,17 +143,8 @@ impl EthercatBus {
             .try_split()
             .map_err(|()| StartError::Transport("the PDU storage was split twice".into()))?;
         let thread = transport(tx, rx).map_err(StartError::Transport)?;
-        let timeouts = Timeouts {
-            pdu: PDU_TIMEOUT,
-            state_transition: pace.state_transition,
-            ..Timeouts::default()
-        };
         let mut backend = EthercatBus {
-            maindevice: Some(MainDevice::new(
-                pdu_loop,
-                timeouts,
-                MainDeviceConfig::default(),
-            )),
+            maindevice: Some(MainDevice::new(pdu_loop, pace.timeouts, pace.maindevice)),
             group: None,
             joints: joints(&plan, &layouts),
             plan,
@@ -164,7 +161,7 @@ impl EthercatBus {
             &backend.plan,
             &layouts,
             period,
-            pace.state_transition,
+            pace.timeouts.state_transition,
         ))?;
         backend.group = Some(group);
         // Until the cycle's first write: every drive disabled, in CST.
@@ -204,7 +201,13 @@ impl EthercatBus {
                 .iter()
                 .find(|d| d.position == position)
                 .map_or("?", |d| d.name.as_str());
-            text += &format!("; drive {name} at bus position {position} left OP ({state})");
+            text += &match state {
+                SubDeviceState::None => format!(
+                    "; drive {name} at bus position {position} did not answer (its AL status \
+                     came back unread)"
+                ),
+                state => format!("; drive {name} at bus position {position} left OP ({state})"),
+            };
         }
         if let Some((lo, hi)) = h.sync0_offset_ns {
             text += &format!("; SYNC0 to frame {lo}..{hi} ns");
@@ -315,11 +318,14 @@ impl Bus for EthercatBus {
 }
 
 impl Drop for EthercatBus {
-    /// Best effort: the group back to INIT (the drives' outputs go to their safe state),
-    /// then the transport thread asked to exit and joined.
+    /// Best effort: every SubDevice back to INIT (the drives' outputs go to their safe
+    /// state), also after a refused start-up; then the transport thread asked to exit and
+    /// joined.
     fn drop(&mut self) {
-        if let (Some(maindevice), Some(group)) = (&self.maindevice, self.group.take()) {
-            let _ = self.executor.block_on(to_init(maindevice, group));
+        // The group's typestate is not needed for a broadcast: dropped first.
+        self.group = None;
+        if let Some(maindevice) = &self.maindevice {
+            let _ = self.executor.block_on(to_init(maindevice));
         }
         if let Some(maindevice) = self.maindevice.take() {
             // SAFETY: the group built with this MainDevice was dropped above and nothing
@@ -332,27 +338,15 @@ impl Drop for EthercatBus {
     }
 }
 
-/// OP -> SAFE-OP -> PRE-OP -> INIT.
-async fn to_init(
-    maindevice: &MainDevice<'_>,
-    group: OpGroup,
-) -> Result<(), ethercrab::error::Error> {
-    match group {
-        OpGroup::Free(g) => {
-            let g = g
-                .into_safe_op(maindevice)
-                .await?
-                .into_pre_op(maindevice)
-                .await?;
-            g.into_init(maindevice).await.map(|_| ())
-        }
-        OpGroup::Dc(g) => {
-            let g = g
-                .into_safe_op(maindevice)
-                .await?
-                .into_pre_op(maindevice)
-                .await?;
-            g.into_init(maindevice).await.map(|_| ())
-        }
-    }
+/// AL control (ETG.1000.4): INIT requested, with an error acknowledge.
+const INIT_ACKNOWLEDGE: u16 = 0x0011;
+
+/// Every SubDevice on the line to INIT, whatever state the start-up or the run left it
+/// in (one broadcast write), and wait until they report it.
+async fn to_init(maindevice: &MainDevice<'_>) -> Result<(), ethercrab::error::Error> {
+    ethercrab::Command::bwr(ethercrab::RegisterAddress::AlControl.into())
+        .ignore_wkc()
+        .send(maindevice, INIT_ACKNOWLEDGE)
+        .await?;
+    maindevice.wait_for_state(SubDeviceState::Init).await
 }

@@ -77,12 +77,16 @@ impl EmulatedDrives {
         self.cycles
     }
 
-    /// Presents the drives' present TxPDOs in the line's inputs. A value no TxPDO can carry
+    /// Presents the drives' TxPDOs in the line's inputs (of the drives the line has). A value no TxPDO can carry
     /// (a NaN position of a broken encoder) leaves that drive's last inputs.
     pub fn present(&mut self, line: &mut Line) {
         let mut tx = [TxPdo::default(); DRIVES];
         let _ = self.sim.read(&mut tx);
+        let present = line.escs.len();
         for (place, pdo) in self.places.iter().zip(&tx) {
+            if place.position >= present {
+                continue;
+            }
             self.buffer.resize(place.tx.bytes(), 0);
             if place.tx.pack_tx(pdo, &mut self.buffer).is_ok() {
                 line.set_inputs(place.position, &self.buffer);
@@ -90,16 +94,23 @@ impl EmulatedDrives {
         }
     }
 
-    /// After a frame: when the first drive's outputs were written since the last call, one
+    /// After a frame: when the first present drive's outputs were written since the last call, one
     /// cycle of the drives and the plant, then the new feedback presented.
     pub fn after_frame(&mut self, line: &mut Line) -> Result<(), BusFault> {
-        let writes = line.output_writes(self.places[0].position);
+        let Some(first) = self.places.iter().find(|p| p.position < line.escs.len()) else {
+            return Ok(());
+        };
+        let writes = line.output_writes(first.position);
         if writes == self.writes_seen {
             return Ok(());
         }
         self.writes_seen = writes;
         let mut rx = [RxPdo::default(); DRIVES];
+        let present = line.escs.len();
         for (place, pdo) in self.places.iter().zip(rx.iter_mut()) {
+            if place.position >= present {
+                continue;
+            }
             if let Ok(unpacked) = place.rx.unpack_rx(line.outputs(place.position)) {
                 *pdo = unpacked;
             }

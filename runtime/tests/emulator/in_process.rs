@@ -1,8 +1,8 @@
 //! The emulated line as the backend's transport, in-process: a thread takes each frame
 //! ethercrab's PDU loop sends, passes it through the line, lets the drives behind the line
 //! run their cycle, and hands the answer back. Deterministic: the drives' cycle is done
-//! before the MainDevice sees the answer. A test may make the line lose working-counter
-//! increments for a stretch of cycles (a SubDevice missing the frames).
+//! before the MainDevice sees the answer. A test may make a SubDevice miss the frames
+//! for a stretch of cycles.
 
 use std::sync::{Arc, Mutex};
 use std::task::{Wake, Waker};
@@ -11,21 +11,20 @@ use std::time::Duration;
 use dualv_runtime::ethercat::Transport;
 
 use super::drives::EmulatedDrives;
-use super::esc::Line;
+use super::esc::{command, Line, AL_STATUS};
 
-/// Logical read-write, the process data exchange.
-const LRW: u8 = 12;
-
-/// LRW answers whose working counter is lowered: from the `from`-th LRW on (0-based),
-/// `count` of them, by `missing`.
+/// A SubDevice that misses frames for a stretch of cycles (a loose cable, a SubDevice
+/// resetting): from the `from`-th LRW on (0-based), `count` LRW frames come back as if the
+/// SubDevice at `position` had not processed them: the LRW without its 3 increments, its
+/// AL status read without data or increment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct LostIncrements {
-    /// First LRW affected.
+pub struct Deaf {
+    /// Its bus position.
+    pub position: usize,
+    /// First LRW frame affected.
     pub from: u64,
     /// How many.
     pub count: u64,
-    /// Increments missing from each.
-    pub missing: u16,
 }
 
 /// What the transport's thread works on; the test reads it after the run.
@@ -36,8 +35,8 @@ pub struct Served {
     pub drives: Option<EmulatedDrives>,
     /// LRWs answered.
     pub lrws: u64,
-    /// A stretch of lost increments.
-    pub lost: Option<LostIncrements>,
+    /// A SubDevice missing frames.
+    pub deaf: Option<Deaf>,
     /// Bus time each LRW lets pass (one bus cycle) [ns], for the DC registers.
     pub cycle_ns: u64,
 }
@@ -57,7 +56,7 @@ impl Served {
             line,
             drives,
             lrws: 0,
-            lost: None,
+            deaf: None,
             cycle_ns,
         }))
     }
@@ -65,16 +64,18 @@ impl Served {
     /// One frame through the line and the drives' cycle; the answer.
     fn frame(&mut self, bytes: &[u8]) -> Option<Vec<u8>> {
         let mut reply = self.line.process(bytes).ok()?;
-        let lrws = self.lrws;
-        for_each_lrw(&mut reply, |wkc| {
-            if let Some(lost) = self.lost {
-                if (lost.from..lost.from + lost.count).contains(&self.lrws) {
-                    *wkc = wkc.saturating_sub(lost.missing);
+        let datagrams = datagrams(&reply);
+        if datagrams.iter().any(|d| d.command == command::LRW) {
+            if let Some(deaf) = self
+                .deaf
+                .filter(|d| (d.from..d.from + d.count).contains(&self.lrws))
+            {
+                let station = self.line.escs[deaf.position].station_address();
+                for d in &datagrams {
+                    d.miss(&mut reply, station);
                 }
             }
             self.lrws += 1;
-        });
-        if self.lrws > lrws {
             self.line.advance(self.cycle_ns);
         }
         if let Some(drives) = self.drives.as_mut() {
@@ -86,27 +87,65 @@ impl Served {
     }
 }
 
-/// Calls `f` with the working counter of each LRW datagram of an EtherCAT frame.
-fn for_each_lrw(frame: &mut [u8], mut f: impl FnMut(&mut u16)) {
+/// Where one datagram of a frame sits.
+#[derive(Clone, Copy, Debug)]
+struct Datagram {
+    command: u8,
+    /// ADP: the station address of a configured-address datagram.
+    address: u16,
+    /// ADO: the register.
+    offset: u16,
+    data: usize,
+    len: usize,
+}
+
+impl Datagram {
+    fn working_counter(&self) -> usize {
+        self.data + self.len
+    }
+
+    /// As if the SubDevice at `station` had not processed it.
+    fn miss(&self, frame: &mut [u8], station: u16) {
+        let wkc_at = self.working_counter();
+        let wkc = u16::from_le_bytes([frame[wkc_at], frame[wkc_at + 1]]);
+        let wkc = match self.command {
+            // It reads its inputs (+1) and writes its outputs (+2).
+            command::LRW => wkc.saturating_sub(3),
+            command::FPRD if self.address == station && usize::from(self.offset) == AL_STATUS => {
+                frame[self.data..wkc_at].fill(0);
+                wkc.saturating_sub(1)
+            }
+            _ => wkc,
+        };
+        frame[wkc_at..wkc_at + 2].copy_from_slice(&wkc.to_le_bytes());
+    }
+}
+
+/// The datagrams of an EtherCAT frame.
+fn datagrams(frame: &[u8]) -> Vec<Datagram> {
     const ETHERNET: usize = 14;
+    let mut found = Vec::new();
     let Some(header) = frame.get(ETHERNET..ETHERNET + 2) else {
-        return;
+        return found;
     };
     let end = ETHERNET + 2 + usize::from(u16::from_le_bytes([header[0], header[1]]) & 0x07FF);
     let mut at = ETHERNET + 2;
     while at + 10 <= end.min(frame.len()) {
-        let len = usize::from(u16::from_le_bytes([frame[at + 6], frame[at + 7]]) & 0x07FF);
-        let wkc_at = at + 10 + len;
-        if wkc_at + 2 > frame.len() {
-            return;
+        let word = |i: usize| u16::from_le_bytes([frame[at + i], frame[at + i + 1]]);
+        let datagram = Datagram {
+            command: frame[at],
+            address: word(2),
+            offset: word(4),
+            data: at + 10,
+            len: usize::from(word(6) & 0x07FF),
+        };
+        if datagram.working_counter() + 2 > frame.len() {
+            break;
         }
-        if frame[at] == LRW {
-            let mut wkc = u16::from_le_bytes([frame[wkc_at], frame[wkc_at + 1]]);
-            f(&mut wkc);
-            frame[wkc_at..wkc_at + 2].copy_from_slice(&wkc.to_le_bytes());
-        }
-        at = wkc_at + 2;
+        at = datagram.working_counter() + 2;
+        found.push(datagram);
     }
+    found
 }
 
 struct Unpark(std::thread::Thread);

@@ -15,6 +15,7 @@ use dualv_runtime::ethercat::startup::Identity;
 use dualv_runtime::ethercat::{EthercatBus, Pace, StartError};
 use dualv_runtime::setup;
 use dualv_trajectory::Program;
+use ethercrab::{MainDeviceConfig, RetryBehaviour, Timeouts};
 
 use super::coe::CoeServer;
 use super::description::DriveDescription;
@@ -32,12 +33,27 @@ pub const IDENTITY: Identity = Identity {
 /// Bus cycle of the tests [us]: above the drives' default shortest cycle (125 us).
 pub const CYCLE_US: f64 = 250.0;
 
-/// In-process exchanges take microseconds; a loaded test machine may take far longer,
-/// and a virtual-time test must not see that as a lost frame.
-pub const PACE: Pace = Pace {
-    exchange: Duration::from_secs(5),
-    state_transition: Duration::from_secs(10),
-};
+/// In-process exchanges take microseconds, but a loaded test machine may take far
+/// longer, which a virtual-time test must not see as a lost frame or an SII timeout; the
+/// emulated clocks do not drift, so a short static DC synchronisation does.
+pub fn pace() -> Pace {
+    let long = Duration::from_secs(5);
+    Pace {
+        exchange: long,
+        timeouts: Timeouts {
+            state_transition: long,
+            pdu: long,
+            eeprom: long,
+            wait_loop_delay: Duration::ZERO,
+            mailbox_echo: long,
+            mailbox_response: long,
+        },
+        maindevice: MainDeviceConfig {
+            dc_static_sync_iterations: 100,
+            retry_behaviour: RetryBehaviour::None,
+        },
+    }
+}
 
 const DUAL_V: &str = include_str!("../../config/dual-v.toml");
 
@@ -84,7 +100,7 @@ pub fn served(config: &Config, line: Line, program: &Program) -> Arc<Mutex<Serve
 
 /// The backend started over `served`.
 pub fn start(config: &Config, served: &Arc<Mutex<Served>>) -> Result<EthercatBus, StartError> {
-    EthercatBus::start(config, transport(served.clone()), PACE)
+    EthercatBus::start(config, transport(served.clone()), pace())
 }
 
 /// A run over the emulated bus.
