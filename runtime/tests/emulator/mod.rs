@@ -1,5 +1,5 @@
 //! The bus emulator of issue 14, test-only, in parts: the CoE object dictionary of an
-//! emulated CiA 402 drive, a drive's description and the SII EEPROM image generated from
+//! emulated CiA 402 drive and its CoE server, a drive's description and the SII EEPROM image generated from
 //! it, and a line of ESCs (registers, AL state machine, SII interface, sync managers and
 //! mailboxes, FMMUs and logical addressing, DC registers).
 #![allow(dead_code, unused_imports)]
