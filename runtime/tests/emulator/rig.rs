@@ -19,7 +19,6 @@ use ethercrab::{MainDeviceConfig, RetryBehaviour, Timeouts};
 
 use super::coe::CoeServer;
 use super::description::DriveDescription;
-use super::dictionary::Dictionary;
 use super::drives::EmulatedDrives;
 use super::esc::{Esc, Line};
 use super::in_process::{transport, Served};
@@ -83,8 +82,7 @@ pub fn line_of(identities: &[Identity]) -> Line {
             .zip(1u64..)
             .map(|(identity, n)| {
                 let description = DriveDescription::cia402(*identity, &format!("Servo {n}"));
-                let mailbox = usize::from(description.mailbox_in.size);
-                let server = CoeServer::new(Dictionary::new(*identity), mailbox);
+                let server = CoeServer::of(&description);
                 Esc::drive(description, Box::new(server), 1_000_000 * n)
             })
             .collect(),
