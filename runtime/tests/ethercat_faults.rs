@@ -206,6 +206,7 @@ fn a_subdevice_missing_frames_for_a_streak_of_cycles_stops_the_robot_naming_it()
         position: 2,
         from: 1_500,
         count: 10,
+        answers_al_status: false,
     });
     let run = run_over(&config, program, &served).expect("the bus reaches OP");
     assert_eq!(run.outcome.stop, StopReason::StaleFeedback { cycles: 4 });
@@ -220,4 +221,28 @@ fn a_subdevice_missing_frames_for_a_streak_of_cycles_stops_the_robot_naming_it()
         described.contains("drive q3 at bus position 2"),
         "{described}"
     );
+}
+
+#[test]
+fn a_working_counter_error_streak_alone_stops_the_robot() {
+    let config = bus_config("", [""; 4]);
+    let program = short_program(&config);
+    let served = served(&config, line_of(&[IDENTITY; 4]), &program);
+    // Drive q2 still reports OP but its process data are missed: only the working
+    // counter shows it.
+    served.lock().unwrap().deaf = Some(Deaf {
+        position: 1,
+        from: 1_500,
+        count: 10,
+        answers_al_status: true,
+    });
+    let run = run_over(&config, program, &served).expect("the bus reaches OP");
+    assert_eq!(run.outcome.stop, StopReason::StaleFeedback { cycles: 4 });
+    assert_disabled(&run, None);
+    let health = run.bus.health();
+    assert_eq!(health.wrong_working_counter, 10);
+    assert_eq!(health.first_not_op, None);
+    let described = run.bus.describe_health();
+    println!("{}; {described}", run.outcome.stop);
+    assert!(described.contains("(last 9, expected 12)"), "{described}");
 }

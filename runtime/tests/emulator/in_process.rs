@@ -16,7 +16,8 @@ use super::esc::{command, Line, AL_STATUS};
 /// A SubDevice that misses frames for a stretch of cycles (a loose cable, a SubDevice
 /// resetting): from the `from`-th LRW on (0-based), `count` LRW frames come back as if the
 /// SubDevice at `position` had not processed them: the LRW without its 3 increments, its
-/// AL status read without data or increment.
+/// AL status read without data or increment (unless `answers_al_status`: then only its
+/// process data are missed, as by a SubDevice whose FMMUs were lost).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Deaf {
     /// Its bus position.
@@ -25,6 +26,8 @@ pub struct Deaf {
     pub from: u64,
     /// How many.
     pub count: u64,
+    /// Its AL status reads still answered.
+    pub answers_al_status: bool,
 }
 
 /// What the transport's thread works on; the test reads it after the run.
@@ -72,7 +75,9 @@ impl Served {
             {
                 let station = self.line.escs[deaf.position].station_address();
                 for d in &datagrams {
-                    d.miss(&mut reply, station);
+                    if d.command == command::LRW || !deaf.answers_al_status {
+                        d.miss(&mut reply, station);
+                    }
                 }
             }
             self.lrws += 1;
