@@ -80,6 +80,12 @@ fn the_reference_experiment_over_the_emulated_bus_tracks_exactly_as_the_sim_back
 
     let sim = sim_run(&config, program);
     let (over_bus, on_sim) = (running(&bus_run.records), running(&sim));
+    println!(
+        "{} running cycles, {} in all; {}",
+        over_bus.len(),
+        bus_run.outcome.cycles,
+        bus_run.bus.describe_health()
+    );
     assert!(over_bus.len() > 40_000, "{} running cycles", over_bus.len());
     assert_eq!(over_bus.len(), on_sim.len());
     let mut worst: f64 = 0.0;
