@@ -8,13 +8,19 @@
 
 mod emulator;
 
+use dualv_runtime::bus::Bus;
 use dualv_runtime::clock::VirtualClock;
 use dualv_runtime::cycle::{run, Phase, Record, Supervisor, Watchdog};
+use dualv_runtime::pdo::{RxPdo, TxPdo};
 use dualv_runtime::setup;
 use dualv_runtime::sim::SimBus;
+use dualv_tests::counting_alloc::{allocations, watch, CountingAllocator};
 use dualv_trajectory::Program;
 use emulator::esc::AlState;
-use emulator::rig::{bus_config, line_of, run_over, served, IDENTITY};
+use emulator::rig::{bus_config, line_of, run_over, served, start, IDENTITY};
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// The same config and program on the `sim` backend (its `delay_cycles = 1`, the bus's).
 fn sim_run(config: &dualv_runtime::config::Config, program: Program) -> Vec<Record> {
@@ -103,4 +109,31 @@ fn the_reference_experiment_over_the_emulated_bus_tracks_exactly_as_the_sim_back
     // and the same delay: nothing but the bus stands between the two, and it carries
     // whole numbers losslessly.
     assert_eq!(worst, 0.0, "largest difference {worst:e}");
+}
+
+/// The backend's part of the cycle, `read` (the exchange, the unpacking) and `write` (the
+/// packing), allocates nothing on the cycle's thread; the emulated line's thread may.
+#[test]
+fn the_exchange_of_a_cycle_allocates_nothing() {
+    let config = bus_config("", [""; 4]);
+    let program = Program::reference(setup::timing(&config).unwrap()).unwrap();
+    let served = served(&config, line_of(&[IDENTITY; 4]), &program);
+    let mut bus = start(&config, &served).expect("the bus reaches OP");
+    let mut tx = [TxPdo::default(); 4];
+    let rx = [RxPdo::default(); 4];
+    watch(true);
+    for _ in 0..2_000 {
+        bus.read(&mut tx).expect("fresh process data");
+        bus.write(&rx).expect("packed");
+    }
+    watch(false);
+    assert_eq!(allocations(), 0);
+    let health = bus.health();
+    assert_eq!((health.exchanges, health.unanswered), (2_000, 0));
+    // The counter counts on this thread.
+    watch(true);
+    let v = std::hint::black_box(vec![1u8; 16]);
+    watch(false);
+    drop(v);
+    assert_eq!(allocations(), 1);
 }
