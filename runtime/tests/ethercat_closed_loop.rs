@@ -6,44 +6,43 @@
 //! as the `sim` backend does with the same quantisation and the same one-cycle delay.
 #![cfg(feature = "ethercat")]
 
+mod common;
 mod emulator;
 
+use std::sync::{Arc, Mutex};
+
+use common::{run_on, Run};
 use dualv_runtime::bus::Bus;
 use dualv_runtime::clock::VirtualClock;
-use dualv_runtime::cycle::{run, Phase, Record, Supervisor, Watchdog};
+use dualv_runtime::config::Config;
+use dualv_runtime::cycle::{Phase, Record};
+use dualv_runtime::ethercat::{EthercatBus, StartError};
 use dualv_runtime::pdo::{RxPdo, TxPdo};
 use dualv_runtime::setup;
-use dualv_runtime::sim::SimBus;
 use dualv_tests::counting_alloc::{allocations, watch, CountingAllocator};
 use dualv_trajectory::Program;
 use emulator::esc::AlState;
-use emulator::rig::{bus_config, line_of, run_over, served, start, IDENTITY};
+use emulator::in_process::Served;
+use emulator::rig::{bus_config, line_of, served, start, IDENTITY};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
 
-/// The same config and program on the `sim` backend (its `delay_cycles = 1`, the bus's).
-fn sim_run(config: &dualv_runtime::config::Config, program: Program) -> Vec<Record> {
-    let model = setup::model(config).unwrap();
-    let controller = setup::controller_config(config, &model).unwrap();
-    let start = program.start_pose();
-    let duration = program.duration();
-    let tracker = setup::tracker(program, model, controller).unwrap();
-    let mut supervisor = Supervisor::new(tracker, config);
-    let mut bus = SimBus::new(config, setup::plant_model(config).unwrap(), start).unwrap();
-    let period_ns = (config.cycle.period_us * 1e3).round() as u64;
-    let mut records = Vec::with_capacity((duration / config.period()) as usize + 10_000);
-    let outcome = run(
-        &mut supervisor,
-        &mut bus,
-        &mut VirtualClock::new(),
-        &mut records,
-        &mut Watchdog::new(period_ns, 1_000_000, 10),
-        &mut &std::sync::atomic::AtomicBool::new(false),
-        period_ns,
-    );
-    assert_eq!(outcome.stop.kind(), "program_complete", "{}", outcome.stop);
-    records
+/// `program` under `config` over the bus of `served`, in virtual time.
+fn run_over(
+    config: &Config,
+    program: Program,
+    served: &Arc<Mutex<Served>>,
+) -> Result<Run<EthercatBus>, StartError> {
+    let bus = start(config, served)?;
+    Ok(run_on(
+        config,
+        program,
+        bus,
+        VirtualClock::new(),
+        || {},
+        || {},
+    ))
 }
 
 fn running(records: &[Record]) -> Vec<&Record> {
@@ -84,8 +83,15 @@ fn the_reference_experiment_over_the_emulated_bus_tracks_exactly_as_the_sim_back
         assert!(drives.cycles() >= bus_run.outcome.cycles);
     }
 
-    let sim = sim_run(&config, program);
-    let (over_bus, on_sim) = (running(&bus_run.records), running(&sim));
+    // The same config and program on the `sim` backend (its `delay_cycles = 1`, the bus's).
+    let sim = common::run_sim(&config, program);
+    assert_eq!(
+        sim.outcome.stop.kind(),
+        "program_complete",
+        "{}",
+        sim.outcome.stop
+    );
+    let (over_bus, on_sim) = (running(&bus_run.records), running(&sim.records));
     println!(
         "{} running cycles, {} in all; {}",
         over_bus.len(),

@@ -6,47 +6,42 @@
 //! the drives are brought to switch on disabled; the bus then goes back to INIT.
 #![cfg(feature = "ethercat")]
 
+mod common;
 mod emulator;
 
 use std::sync::{Arc, Mutex};
 
-use dualv_formats::ProgramFiles;
+use common::{run_on, short_program, Run};
 use dualv_runtime::cia402::PowerState;
+use dualv_runtime::clock::VirtualClock;
 use dualv_runtime::config::Config;
 use dualv_runtime::cycle::{Phase, StopReason};
 use dualv_runtime::ethercat::startup::{Identity, StartupError};
-use dualv_runtime::ethercat::StartError;
-use dualv_runtime::setup;
+use dualv_runtime::ethercat::{EthercatBus, StartError};
 use dualv_trajectory::Program;
 use emulator::esc::AlState;
 use emulator::in_process::{Deaf, Served};
-use emulator::rig::{bus_config, line_of, run_over, served, BusRun, IDENTITY};
+use emulator::rig::{bus_config, line_of, served, start, IDENTITY};
 
-/// A rest, a move to a circle and back to rest: 0.6 s.
-const SHORT_PROGRAM: &str = r#"
-name = "short"
-start = [0.0, 0.0, 0.0]
-[[segment]]
-kind = "rest"
-duration = 0.05
-[[segment]]
-kind = "move"
-duration = 0.3
-[[segment]]
-kind = "shape"
-duration = 0.2
-shape = { type = "circle", centre = [0.0, 0.04], radius = 0.04 }
-[[segment]]
-kind = "rest"
-duration = 0.05
-"#;
-
-fn short_program(config: &Config) -> Program {
-    Program::from_toml_str(SHORT_PROGRAM, setup::timing(config).unwrap()).unwrap()
+/// `program` under `config` over the bus of `served`, in virtual time.
+fn run_over(
+    config: &Config,
+    program: Program,
+    served: &Arc<Mutex<Served>>,
+) -> Result<Run<EthercatBus>, StartError> {
+    let bus = start(config, served)?;
+    Ok(run_on(
+        config,
+        program,
+        bus,
+        VirtualClock::new(),
+        || {},
+        || {},
+    ))
 }
 
 /// The drives after the stop's disable: switch on disabled, `faulted` in fault.
-fn assert_disabled(run: &BusRun, faulted: Option<usize>) {
+fn assert_disabled(run: &Run<EthercatBus>, faulted: Option<usize>) {
     for (j, state) in run.outcome.final_states.iter().enumerate() {
         let expected = if Some(j) == faulted {
             PowerState::Fault

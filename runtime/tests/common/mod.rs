@@ -5,6 +5,7 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use dualv_formats::ProgramFiles;
+use dualv_runtime::bus::Bus;
 use dualv_runtime::clock::VirtualClock;
 use dualv_runtime::config::Config;
 use dualv_runtime::cycle::{run, Outcome, Record, Supervisor, Watchdog};
@@ -62,11 +63,11 @@ pub fn short_program(config: &Config) -> Program {
     Program::from_toml_str(SHORT_PROGRAM, setup::timing(config).unwrap()).unwrap()
 }
 
-/// A finished run.
-pub struct Run {
+/// A finished run on the backend `B`.
+pub struct Run<B = SimBus> {
     pub outcome: Outcome,
     pub records: Vec<Record>,
-    pub bus: SimBus,
+    pub bus: B,
 }
 
 /// Runs `program` on the sim backend in virtual time with `clock`, records in memory.
@@ -88,17 +89,31 @@ pub fn run_sim_counting(
 fn run_sim_around(
     config: &Config,
     program: Program,
-    mut clock: VirtualClock,
+    clock: VirtualClock,
     before: impl FnOnce(),
     after: impl FnOnce(),
 ) -> Run {
+    let start = program.start_pose();
+    let bus = SimBus::new(config, setup::plant_model(config).unwrap(), start).unwrap();
+    run_on(config, program, bus, clock, before, after)
+}
+
+/// Runs `program` under `config` on any backend `bus` in virtual time with `clock`,
+/// records in memory, calling `before` just before the first cycle and `after` just after
+/// the last.
+pub fn run_on<B: Bus>(
+    config: &Config,
+    program: Program,
+    mut bus: B,
+    mut clock: VirtualClock,
+    before: impl FnOnce(),
+    after: impl FnOnce(),
+) -> Run<B> {
     let model = setup::model(config).unwrap();
     let controller = setup::controller_config(config, &model).unwrap();
-    let start = program.start_pose();
     let duration = program.duration();
     let tracker = setup::tracker(program, model, controller).unwrap();
     let mut supervisor = Supervisor::new(tracker, config);
-    let mut bus = SimBus::new(config, setup::plant_model(config).unwrap(), start).unwrap();
     let period_ns = (config.cycle.period_us * 1e3).round() as u64;
     let mut watchdog = Watchdog::new(
         period_ns,

@@ -1,19 +1,15 @@
 //! The `ethercat` backend's test rig: the Dual-V config with `backend = "ethercat"` and
 //! its four drives at positions 0..=3, a line of emulated CiA 402 drives (SII from their
 //! description, CoE over their dictionary, the runtime's sim drives and plant behind),
-//! and a run of the runtime's cycle over it in virtual time.
+//! and the backend started over it (a test runs the cycle on it with `common::run_on`).
 
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use dualv_runtime::clock::VirtualClock;
 use dualv_runtime::config::Config;
-use dualv_runtime::cycle::{run, Outcome, Record, Supervisor, Watchdog};
 use dualv_runtime::ethercat::startup::Identity;
 use dualv_runtime::ethercat::{EthercatBus, Pace, StartError};
-use dualv_runtime::setup;
 use dualv_trajectory::Program;
 use ethercrab::{MainDeviceConfig, RetryBehaviour, Timeouts};
 
@@ -99,49 +95,4 @@ pub fn served(config: &Config, line: Line, program: &Program) -> Arc<Mutex<Serve
 /// The backend started over `served`.
 pub fn start(config: &Config, served: &Arc<Mutex<Served>>) -> Result<EthercatBus, StartError> {
     EthercatBus::start(config, transport(served.clone()), pace())
-}
-
-/// A run over the emulated bus.
-pub struct BusRun {
-    /// How it ended.
-    pub outcome: Outcome,
-    /// Every cycle's record.
-    pub records: Vec<Record>,
-    /// The backend after the run (its health).
-    pub bus: EthercatBus,
-}
-
-/// `program` under `config` over the bus of `served`, in virtual time.
-pub fn run_over(
-    config: &Config,
-    program: Program,
-    served: &Arc<Mutex<Served>>,
-) -> Result<BusRun, StartError> {
-    let mut bus = start(config, served)?;
-    let model = setup::model(config).unwrap();
-    let controller = setup::controller_config(config, &model).unwrap();
-    let duration = program.duration();
-    let tracker = setup::tracker(program, model, controller).unwrap();
-    let mut supervisor = Supervisor::new(tracker, config);
-    let period_ns = (config.cycle.period_us * 1e3).round() as u64;
-    let mut watchdog = Watchdog::new(
-        period_ns,
-        (config.cycle.hard_limit_us * 1e3) as u64,
-        config.cycle.max_overruns,
-    );
-    let mut records = Vec::with_capacity((duration / config.period()) as usize + 10_000);
-    let outcome = run(
-        &mut supervisor,
-        &mut bus,
-        &mut VirtualClock::new(),
-        &mut records,
-        &mut watchdog,
-        &mut &AtomicBool::new(false),
-        period_ns,
-    );
-    Ok(BusRun {
-        outcome,
-        records,
-        bus,
-    })
 }
