@@ -9,41 +9,18 @@
 mod common;
 mod emulator;
 
-use std::sync::{Arc, Mutex};
-
-use common::{run_on, Run};
+use common::run_virtual;
 use dualv_runtime::bus::Bus;
-use dualv_runtime::clock::VirtualClock;
-use dualv_runtime::config::Config;
 use dualv_runtime::cycle::{Phase, Record};
-use dualv_runtime::ethercat::{EthercatBus, StartError};
 use dualv_runtime::pdo::{RxPdo, TxPdo};
 use dualv_runtime::setup;
 use dualv_tests::counting_alloc::{allocations, watch, CountingAllocator};
 use dualv_trajectory::Program;
 use emulator::esc::AlState;
-use emulator::in_process::Served;
 use emulator::rig::{bus_config, line_of, served, start, IDENTITY};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
-
-/// `program` under `config` over the bus of `served`, in virtual time.
-fn run_over(
-    config: &Config,
-    program: Program,
-    served: &Arc<Mutex<Served>>,
-) -> Result<Run<EthercatBus>, StartError> {
-    let bus = start(config, served)?;
-    Ok(run_on(
-        config,
-        program,
-        bus,
-        VirtualClock::new(),
-        || {},
-        || {},
-    ))
-}
 
 fn running(records: &[Record]) -> Vec<&Record> {
     records
@@ -59,7 +36,11 @@ fn the_reference_experiment_over_the_emulated_bus_tracks_exactly_as_the_sim_back
     assert!(config.sim.encoder_quantisation && config.sim.torque_quantisation);
     let program = Program::reference(setup::timing(&config).unwrap()).unwrap();
     let served = served(&config, line_of(&[IDENTITY; 4]), &program);
-    let bus_run = run_over(&config, program.clone(), &served).expect("the bus reaches OP");
+    let bus_run = run_virtual(
+        &config,
+        program.clone(),
+        start(&config, &served).expect("the bus reaches OP"),
+    );
     assert_eq!(
         bus_run.outcome.stop.kind(),
         "program_complete",

@@ -11,34 +11,15 @@ mod emulator;
 
 use std::sync::{Arc, Mutex};
 
-use common::{run_on, short_program, Run};
+use common::{run_virtual, short_program, Run};
 use dualv_runtime::cia402::PowerState;
-use dualv_runtime::clock::VirtualClock;
 use dualv_runtime::config::Config;
 use dualv_runtime::cycle::{Phase, StopReason};
 use dualv_runtime::ethercat::startup::{Identity, StartupError};
 use dualv_runtime::ethercat::{EthercatBus, StartError};
-use dualv_trajectory::Program;
 use emulator::esc::AlState;
 use emulator::in_process::{Deaf, Served};
 use emulator::rig::{bus_config, line_of, served, start, IDENTITY};
-
-/// `program` under `config` over the bus of `served`, in virtual time.
-fn run_over(
-    config: &Config,
-    program: Program,
-    served: &Arc<Mutex<Served>>,
-) -> Result<Run<EthercatBus>, StartError> {
-    let bus = start(config, served)?;
-    Ok(run_on(
-        config,
-        program,
-        bus,
-        VirtualClock::new(),
-        || {},
-        || {},
-    ))
-}
 
 /// The drives after the stop's disable: switch on disabled, `faulted` in fault.
 fn assert_disabled(run: &Run<EthercatBus>, faulted: Option<usize>) {
@@ -72,8 +53,11 @@ fn assert_bus_released(served: &Arc<Mutex<Served>>) {
 fn refused(config: &Config, identities: &[Identity]) -> (StartError, Arc<Mutex<Served>>) {
     let program = short_program(config);
     let served = served(config, line_of(identities), &program);
-    let error = match run_over(config, program, &served) {
-        Ok(run) => panic!("started; stopped with {}", run.outcome.stop),
+    let error = match start(config, &served) {
+        Ok(bus) => panic!(
+            "started; stopped with {}",
+            run_virtual(config, program, bus).outcome.stop
+        ),
         Err(error) => error,
     };
     let s = served.lock().unwrap();
@@ -98,7 +82,11 @@ fn a_drive_that_faults_mid_run_stops_the_robot_naming_it() {
     );
     let program = short_program(&config);
     let served = served(&config, line_of(&[IDENTITY; 4]), &program);
-    let run = run_over(&config, program, &served).expect("the bus reaches OP");
+    let run = run_virtual(
+        &config,
+        program,
+        start(&config, &served).expect("the bus reaches OP"),
+    );
     match run.outcome.stop {
         StopReason::DriveFault {
             drive, error_code, ..
@@ -203,7 +191,11 @@ fn a_subdevice_missing_frames_for_a_streak_of_cycles_stops_the_robot_naming_it()
         count: 10,
         answers_al_status: false,
     });
-    let run = run_over(&config, program, &served).expect("the bus reaches OP");
+    let run = run_virtual(
+        &config,
+        program,
+        start(&config, &served).expect("the bus reaches OP"),
+    );
     assert_eq!(run.outcome.stop, StopReason::StaleFeedback { cycles: 4 });
     assert!(run.records.iter().any(|r| r.phase == Phase::Running));
     assert_disabled(&run, None);
@@ -231,7 +223,11 @@ fn a_working_counter_error_streak_alone_stops_the_robot() {
         count: 10,
         answers_al_status: true,
     });
-    let run = run_over(&config, program, &served).expect("the bus reaches OP");
+    let run = run_virtual(
+        &config,
+        program,
+        start(&config, &served).expect("the bus reaches OP"),
+    );
     assert_eq!(run.outcome.stop, StopReason::StaleFeedback { cycles: 4 });
     assert_disabled(&run, None);
     let health = run.bus.health();

@@ -140,6 +140,11 @@ pub fn run_on<B: Bus>(
     }
 }
 
+/// [`run_on`] on an exact virtual clock, nothing around the cycle.
+pub fn run_virtual<B: Bus>(config: &Config, program: Program, bus: B) -> Run<B> {
+    run_on(config, program, bus, VirtualClock::new(), || {}, || {})
+}
+
 /// [`run_sim_with`] on an exact virtual clock.
 pub fn run_sim(config: &Config, program: Program) -> Run {
     run_sim_with(config, program, VirtualClock::new())
