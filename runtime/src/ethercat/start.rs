@@ -6,7 +6,7 @@
 
 use std::time::{Duration, Instant};
 
-use ethercrab::subdevice_group::{DcConfiguration, PreOpPdi};
+use ethercrab::subdevice_group::{DcConfiguration, Op, PreOpPdi};
 use ethercrab::{DcSync, MainDevice};
 
 use super::crab::{download, SdoRefused};
@@ -172,32 +172,29 @@ pub async fn start_up(
                 .configure_dc_sync(maindevice, dc)
                 .await
                 .map_err(transition("PRE-OP with DC SYNC0"))?;
-            let group = group
-                .into_safe_op(maindevice)
-                .await
-                .map_err(transition("SAFE-OP"))?;
-            OpGroup::Dc(
-                group
-                    .request_into_op(maindevice)
-                    .await
-                    .map_err(transition("OP"))?,
-            )
+            OpGroup::Dc(request_op(maindevice, group).await?)
         }
-        None => {
-            let group = group
-                .into_safe_op(maindevice)
-                .await
-                .map_err(transition("SAFE-OP"))?;
-            OpGroup::Free(
-                group
-                    .request_into_op(maindevice)
-                    .await
-                    .map_err(transition("OP"))?,
-            )
-        }
+        None => OpGroup::Free(request_op(maindevice, group).await?),
     };
     wait_for_op(maindevice, &group, plan, period, state_timeout).await?;
     Ok(group)
+}
+
+/// PRE-OP with process data -> SAFE-OP, then OP requested (not yet reached: the drives
+/// get process data first, see [`wait_for_op`]).
+async fn request_op<DC>(
+    maindevice: &MainDevice<'_>,
+    group: GroupIn<PreOpPdi, DC>,
+) -> Result<GroupIn<Op, DC>, StartError> {
+    let transition = |to| move |error| StartError::Transition { to, error };
+    let group = group
+        .into_safe_op(maindevice)
+        .await
+        .map_err(transition("SAFE-OP"))?;
+    group
+        .request_into_op(maindevice)
+        .await
+        .map_err(transition("OP"))
 }
 
 /// Each drive's process data as ethercrab mapped them (from the drive's assignment and
