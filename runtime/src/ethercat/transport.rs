@@ -31,15 +31,20 @@ pub fn raw_socket(interface: &str) -> Transport {
                     let _ = Executor::for_this_thread().block_on(task);
                 }
                 Err(e) => {
-                    let _ = opened.send(Err(e.to_string()));
+                    let hint = if e.kind() == std::io::ErrorKind::PermissionDenied {
+                        " (a raw socket needs CAP_NET_RAW: run as root or `setcap \
+                         cap_net_raw+ep` the binary)"
+                    } else {
+                        ""
+                    };
+                    let _ = opened.send(Err(format!("{e}{hint}")));
                 }
             })
             .map_err(|e| format!("ethercat: cannot start the TX/RX thread: {e}"))?;
         match result.recv() {
             Ok(Ok(())) => Ok(thread),
             Ok(Err(e)) => Err(format!(
-                "ethercat.interface {interface:?}: cannot open a raw socket: {e} (it needs \
-                 CAP_NET_RAW: run as root or `setcap cap_net_raw+ep` the binary)"
+                "ethercat.interface {interface:?}: cannot open a raw socket: {e}"
             )),
             Err(_) => Err("ethercat: the TX/RX thread ended before opening the socket".into()),
         }
