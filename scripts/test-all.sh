@@ -27,7 +27,7 @@ export DUALV_FMU_DIR="$root/out/fmu"
 cargo test --workspace --quiet
 
 echo "== the EtherCAT backend's ethercrab side (feature ethercat, off in the workspace build)"
-cargo test --quiet -p dualv-runtime --features ethercat --lib --test ethercat_pdu_loop --test ethercat_coe --test ethercat_closed_loop --test ethercat_faults
+cargo test --quiet -p dualv-runtime --features ethercat --lib --test ethercat_pdu_loop --test ethercat_coe --test ethercat_closed_loop --test ethercat_faults --test config
 
 echo "== FMI interop tests (fmpy, libcosim)"
 .venv/bin/python -m pytest -q tests/interop

@@ -129,3 +129,30 @@ fn malformed_config_errors_name_the_field() {
         }
     }
 }
+
+/// `backend = "ethercat"`: refused by a runtime built without the feature, saying so;
+/// with it, refused without an `[ethercat]` section and accepted with one.
+#[test]
+fn the_ethercat_backend_needs_the_feature_and_its_section() {
+    let message =
+        |text: &str| Config::from_toml_str(text, Path::new(".")).map_err(|e| e.to_string());
+    let bare = format!("backend = \"ethercat\"\n{DRIVES}");
+    let mut section = String::from("\n[ethercat]\ninterface = \"eth1\"\n");
+    for position in 0..4 {
+        section += &format!(
+            "[[ethercat.drive]]\nposition = {position}\nvendor_id = 1\nproduct_code = 2\n"
+        );
+    }
+    let with_section =
+        format!("backend = \"ethercat\"\n[cycle]\nperiod_us = 250.0\n{DRIVES}{section}");
+    if cfg!(feature = "ethercat") {
+        let refused = message(&bare).unwrap_err();
+        assert!(refused.contains("needs an [ethercat] section"), "{refused}");
+        assert_eq!(message(&with_section).unwrap().backend, "ethercat");
+    } else {
+        for text in [&bare, &with_section] {
+            let refused = message(text).unwrap_err();
+            assert!(refused.contains("built without it"), "{refused}");
+        }
+    }
+}
