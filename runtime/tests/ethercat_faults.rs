@@ -10,6 +10,7 @@ mod common;
 mod emulator;
 
 use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use common::{run_virtual, short_program, Run};
 use dualv_runtime::cia402::PowerState;
@@ -18,8 +19,8 @@ use dualv_runtime::cycle::{Phase, StopReason};
 use dualv_runtime::ethercat::startup::{Identity, StartupError};
 use dualv_runtime::ethercat::{EthercatBus, StartError};
 use emulator::esc::AlState;
-use emulator::in_process::{Deaf, Served};
-use emulator::rig::{bus_config, line_of, served, start, IDENTITY};
+use emulator::in_process::{transport, Deaf, Served};
+use emulator::rig::{bus_config, line_of, pace, served, start, IDENTITY};
 
 /// The drives after the stop's disable: switch on disabled, `faulted` in fault.
 fn assert_disabled(run: &Run<EthercatBus>, faulted: Option<usize>) {
@@ -236,4 +237,23 @@ fn a_working_counter_error_streak_alone_stops_the_robot() {
     let described = run.bus.describe_health();
     println!("{}; {described}", run.outcome.stop);
     assert!(described.contains("(last 9, expected 12)"), "{described}");
+}
+
+#[test]
+fn lost_frames_make_stale_cycles_bounded_by_the_exchange_timeout() {
+    let config = bus_config("", [""; 4]);
+    let program = short_program(&config);
+    let served = served(&config, line_of(&[IDENTITY; 4]), &program);
+    served.lock().unwrap().lost = Some((1_500, 10));
+    let mut pace = pace();
+    // Far above an in-process exchange (microseconds), short enough for ten losses.
+    pace.exchange = Duration::from_millis(200);
+    let bus = EthercatBus::start(&config, transport(served.clone()), pace).expect("OP");
+    let run = run_virtual(&config, program, bus);
+    assert_eq!(run.outcome.stop, StopReason::StaleFeedback { cycles: 4 });
+    assert_disabled(&run, None);
+    let health = run.bus.health();
+    // Every lost frame was given up at the exchange timeout, none answered late.
+    assert_eq!(health.unanswered, 10, "{}", run.bus.describe_health());
+    assert_eq!(health.wrong_working_counter, 0);
 }

@@ -40,6 +40,8 @@ pub struct Served {
     pub lrws: u64,
     /// A SubDevice missing frames.
     pub deaf: Option<Deaf>,
+    /// LRW frames lost on the wire, never answered: from the `.0`-th, `.1` of them.
+    pub lost: Option<(u64, u64)>,
     /// Bus time each LRW lets pass (one bus cycle) [ns], for the DC registers.
     pub cycle_ns: u64,
 }
@@ -60,15 +62,23 @@ impl Served {
             drives,
             lrws: 0,
             deaf: None,
+            lost: None,
             cycle_ns,
         }))
     }
 
     /// One frame through the line and the drives' cycle; the answer.
     fn frame(&mut self, bytes: &[u8]) -> Option<Vec<u8>> {
+        let datagrams = datagrams(bytes);
+        let lrw = datagrams.iter().any(|d| d.command == command::LRW);
+        if let Some((from, count)) = self.lost.filter(|_| lrw) {
+            if (from..from + count).contains(&self.lrws) {
+                self.lrws += 1;
+                return None;
+            }
+        }
         let mut reply = self.line.process(bytes).ok()?;
-        let datagrams = datagrams(&reply);
-        if datagrams.iter().any(|d| d.command == command::LRW) {
+        if lrw {
             if let Some(deaf) = self
                 .deaf
                 .filter(|d| (d.from..d.from + d.count).contains(&self.lrws))
