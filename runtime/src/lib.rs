@@ -1,6 +1,6 @@
 //! The Dual-V drive runtime: the controller of `core/` (the same [`dualv_control::Tracker`]
 //! the controller FMU runs) in a periodic real-time cycle against four CiA 402 drives,
-//! simulated drives on the exact plant, or a plant FMU.
+//! simulated drives on the exact plant, a plant FMU, or an EtherCAT bus.
 //!
 //! - [`cia402`]: the power state machine as pure functions; [`pdo`]: the process data;
 //!   [`bus`]: the interface every backend implements.
@@ -9,8 +9,8 @@
 //! - [`cycle`]: the loop and its decisions; [`clock`]: monotonic or virtual time.
 //! - [`sim`]: simulated drives on the exact plant; [`fmu`]: those drives on a plant FMU;
 //!   [`rt`]: real-time set-up; [`session`]: runs from a config; [`host`]: the socket.
-//! - [`ethercat`]: the EtherCAT backend's config, PDO layout and start-up plan (in
-//!   progress: no bus cycle yet).
+//! - [`ethercat`]: the EtherCAT backend: its config, PDO layout and start-up plan, and with
+//!   the `ethercat` feature the backend itself on ethercrab (`backend = "ethercat"`).
 //! - [`telemetry`]: the ring, the logger thread, the CSV log and the timing histograms.
 #![deny(missing_docs)]
 
