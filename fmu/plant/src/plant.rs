@@ -95,10 +95,9 @@ pub struct Plant {
     state: PlantState,
     /// Input torques [N m], held over a step.
     tau: Joints,
-    /// Kinematics at the state: the outputs q, qdot come from here.
+    /// Kinematics at the state (the outputs q, qdot come from here), and the integrator's
+    /// workspace during a step: a step that fails puts the kinematics at the state back.
     data: Data,
-    /// Workspace of the integrator; after a successful step, the kinematics at its end.
-    stage: Data,
 }
 
 fn describe(e: &ModelError) -> String {
@@ -158,8 +157,6 @@ impl Plant {
         self.model = model;
         self.state = PlantState::at_rest(x);
         self.data = data;
-        // The integrator's workspace must never hold kinematics of another model.
-        self.stage.clone_from(&self.data);
         self.built = true;
         Ok(())
     }
@@ -201,6 +198,28 @@ impl Plant {
         }
     }
 
+    /// `n` equal RK4 sub-steps over `step` from `time` in the workspace `data`: the state at
+    /// their end, checked against the singularity margin (`self.state` is left as it was).
+    fn integrate(&mut self, time: f64, step: f64, n: usize) -> Result<PlantState, ModelFailure> {
+        let dt = step / n as f64;
+        let mut state = self.state;
+        for k in 0..n {
+            let t = time + k as f64 * dt;
+            state =
+                rk4_step(&self.model, &mut self.data, &state, &self.tau, dt).map_err(
+                    |e| match e {
+                        ModelError::NonFinite { .. } => ModelFailure::error(format!(
+                            "at t = {t:?} s the integration diverged: {e}"
+                        )),
+                        _ => discard(t, e),
+                    },
+                )?;
+        }
+        self.check_margin(&self.data)
+            .map_err(|m| discard(time + step, m))?;
+        Ok(state)
+    }
+
     /// The kinematic workspace at the current state (for tests).
     pub fn data(&self) -> &Data {
         &self.data
@@ -209,7 +228,7 @@ impl Plant {
     /// The integrator's workspace, which the next step's first stage reuses (for tests).
     #[cfg(test)]
     pub(crate) fn integrator_workspace(&self) -> &Data {
-        &self.stage
+        &self.data
     }
 
     /// The mechanism in use (for tests).
@@ -237,7 +256,6 @@ impl FmiModel for Plant {
             state: PlantState::at_rest(Pose::zeros()),
             tau: Joints::zeros(),
             data: Data::new(),
-            stage: Data::new(),
         })
     }
 
@@ -379,31 +397,22 @@ impl FmiModel for Plant {
                 self.params.max_step
             )));
         }
-        let dt = step / n as f64;
-        // The shared integrator works in `stage`; `state` and `data` change only once the
-        // whole step is good, so a discarded step leaves the outputs at its start.
-        let mut state = self.state;
-        for k in 0..n {
-            let t = time + k as f64 * dt;
-            state =
-                rk4_step(&self.model, &mut self.stage, &state, &self.tau, dt).map_err(
-                    |e| match e {
-                        ModelError::NonFinite { .. } => ModelFailure::error(format!(
-                            "at t = {t:?} s the integration diverged: {e}"
-                        )),
-                        _ => discard(t, e),
-                    },
-                )?;
+        match self.integrate(time, step, n) {
+            Ok(state) => {
+                // `data` holds the kinematics at the end of the last sub-step, which the next
+                // step's first RK4 stage reuses (no copy of the workspace per step).
+                self.state = state;
+                Ok(())
+            }
+            Err(failure) => {
+                // A discarded step leaves the outputs at its start: the kinematics there
+                // again (they were computed at this state before, so this cannot fail).
+                let _ = self
+                    .data
+                    .update(&self.model, &self.state.pose, &self.state.rate);
+                Err(failure)
+            }
         }
-        // `stage` holds the kinematics at the end of the last sub-step.
-        self.check_margin(&self.stage)
-            .map_err(|m| discard(time + step, m))?;
-        self.state = state;
-        // A copy, not a swap: `stage` must keep the end state so that the next step's first
-        // RK4 stage reuses it (a swap left the state of one step before there, so the reuse
-        // never happened while the plate moved: one evaluation of the kinematics per step).
-        self.data.clone_from(&self.stage);
-        Ok(())
     }
 
     fn write_state(&self, out: &mut StateWriter) {

@@ -427,3 +427,33 @@ fn issue_13_parameter_rows_match_the_variable_table() {
         (1e-4, 0.02, 1e-3)
     );
 }
+
+/// Issue 13 (FMI overhead): the integrator works in the outputs' own workspace (no copy of
+/// it per step), so a discarded step must put the kinematics at its start back: the angles
+/// and rates read after it are those before it, and the next step's first stage reuses them.
+#[test]
+fn regression_issue_13_a_discarded_step_puts_the_kinematics_back() {
+    let mut p = initialized([0.0; 3]);
+    set_tau(&mut p, [-60.0, -60.0, 60.0, 60.0]);
+    let h = 1e-3;
+    let mut t = 0.0;
+    let outputs = |p: &mut Plant| -> Vec<f64> {
+        vr::Q
+            .iter()
+            .chain(&vr::QDOT)
+            .map(|r| p.get_real(*r).unwrap())
+            .collect()
+    };
+    loop {
+        let before = outputs(&mut p);
+        if step(&mut p, t, h).is_err() {
+            assert_eq!(outputs(&mut p), before);
+            let pose = Pose::from([0, 1, 2].map(|i| p.get_real(vr::X[i]).unwrap()));
+            let rate = Pose::from([0, 1, 2].map(|i| p.get_real(vr::XDOT[i]).unwrap()));
+            assert!(p.integrator_workspace().holds(&pose, &rate));
+            break;
+        }
+        t += h;
+        assert!(t < 2.0, "never left the workspace");
+    }
+}
