@@ -68,17 +68,18 @@ impl Tracker {
 
     /// The reference sample of the next tick (at [`Tracker::time`]), before it runs: what a
     /// master reads as the desired pose at the current communication point. Kept for that
-    /// tick, which then does not sample the program again.
-    pub fn upcoming(&mut self) -> Sample {
+    /// tick, which then does not sample the program again; borrowed, not copied, since a
+    /// master reads it at every communication point.
+    pub fn upcoming(&mut self) -> &Sample {
         let tick = self.next_tick;
-        match self.upcoming {
-            Some((t, sample)) if t == tick => sample,
-            _ => {
-                let sample = self.program.sample(self.time());
-                self.upcoming = Some((tick, sample));
-                sample
-            }
+        if !matches!(self.upcoming, Some((kept, _)) if kept == tick) {
+            self.upcoming = None;
         }
+        let (time, program) = (self.time(), &self.program);
+        let (_, sample) = self
+            .upcoming
+            .get_or_insert_with(|| (tick, program.sample(time)));
+        sample
     }
 
     /// The reference sample of the last tick (segment, lambda, X_d and derivatives).

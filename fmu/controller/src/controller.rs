@@ -357,24 +357,35 @@ impl ControllerFmu {
         Ok((due && running.before_evaluation.is_none()).then_some(&mut running.committed))
     }
 
-    /// A Real output that depends only on time (q_d, X_d and derivatives, lambda) while the
-    /// tick of the current point is pending, computed without it: a master may read them
-    /// before it sets q, and that must not cost (or commit) a controller tick. `None` when
-    /// there is no pending tick: the last tick's outputs hold them.
-    fn pending_real(&mut self, output: Output) -> Result<Option<f64>, ModelFailure> {
+    /// Real outputs that depend only on time (q_d, X_d and derivatives, lambda; `outputs`
+    /// must be such) while the tick of the current point is pending, computed without it: a
+    /// master may read them before it sets q, and that must not cost (or commit) a
+    /// controller tick. One reference sample for the whole batch. `false` (nothing written)
+    /// when there is no pending tick: the last tick's outputs hold them.
+    fn pending_reals(
+        &mut self,
+        outputs: impl Iterator<Item = Output>,
+        values: &mut [f64],
+    ) -> Result<bool, ModelFailure> {
         let Some(tracker) = self.pending()? else {
-            return Ok(None);
+            return Ok(false);
         };
         let tick = tracker.tick_index();
-        let s = tracker.upcoming();
-        Ok(match output {
-            Output::DesiredJoint(i) => Some(self.desired_joints(tick, &s)?[i]),
-            Output::DesiredPose(i) => Some(s.pose[i]),
-            Output::DesiredVelocity(i) => Some(s.velocity[i]),
-            Output::DesiredAcceleration(i) => Some(s.acceleration[i]),
-            Output::Lambda => Some(s.lambda),
-            Output::Torque(_) | Output::PoseEstimate(_) | Output::TauInternal => None,
-        })
+        let s = *tracker.upcoming();
+        for (output, out) in outputs.zip(values.iter_mut()) {
+            *out = match output {
+                Output::DesiredJoint(i) => self.desired_joints(tick, &s)?[i],
+                Output::DesiredPose(i) => s.pose[i],
+                Output::DesiredVelocity(i) => s.velocity[i],
+                Output::DesiredAcceleration(i) => s.acceleration[i],
+                Output::Lambda => s.lambda,
+                // Not time-only: the tick's (the caller passes none such).
+                Output::Torque(_) | Output::PoseEstimate(_) | Output::TauInternal => {
+                    Self::tick_real(self.current()?, output)
+                }
+            };
+        }
+        Ok(true)
     }
 
     /// q_d [rad] of `sample`, the one of tick `tick`: inverse kinematics, once per tick.
@@ -409,6 +420,32 @@ impl ControllerFmu {
     /// Whether the controller is faulted at the current point.
     fn faulted(&mut self) -> Result<bool, ModelFailure> {
         Ok(matches!(self.current()?.status(), Status::Faulted(_)))
+    }
+
+    /// One Real, outside the usual batches of [`FmiModel::get_reals`].
+    fn read_real(&mut self, r: u32) -> Result<f64, ModelFailure> {
+        // Outputs first: a master reads them every step, parameters and inputs rarely.
+        let Some(output) = Output::decode(r) else {
+            if let Some(Field::Real(f)) = parameter::field(ROWS, r) {
+                return Ok(*f(&mut self.params));
+            }
+            if let Some(i) = input_index(r) {
+                return Ok(self.q[i]);
+            }
+            return Err(fail(format!("no Real with value reference {r}")));
+        };
+        if let Some(running) = &self.running {
+            if running.before_evaluation.is_some() {
+                return Ok(Self::tick_real(&running.committed, output));
+            }
+        }
+        let mut value = 0.0;
+        if output.time_only()
+            && self.pending_reals(core::iter::once(output), core::slice::from_mut(&mut value))?
+        {
+            return Ok(value);
+        }
+        Ok(Self::tick_real(self.current()?, output))
     }
 
     /// A Real output as the tracker's last tick computed it.
@@ -459,43 +496,35 @@ impl FmiModel for ControllerFmu {
     }
 
     fn get_real(&mut self, r: u32) -> Result<f64, ModelFailure> {
-        // Outputs first: a master reads them every step, parameters and inputs rarely.
-        let Some(output) = Output::decode(r) else {
-            if let Some(Field::Real(f)) = parameter::field(ROWS, r) {
-                return Ok(*f(&mut self.params));
-            }
-            if let Some(i) = input_index(r) {
-                return Ok(self.q[i]);
-            }
-            return Err(fail(format!("no Real with value reference {r}")));
-        };
-        // The usual case once q is set: the tick of this point has run and holds every
-        // output (a master reads them one at a time, every step).
-        if let Some(running) = &self.running {
-            if running.before_evaluation.is_some() {
-                return Ok(Self::tick_real(&running.committed, output));
-            }
-        }
-        if output.time_only() {
-            if let Some(v) = self.pending_real(output)? {
-                return Ok(v);
-            }
-        }
-        Ok(Self::tick_real(self.current()?, output))
+        let mut value = 0.0;
+        self.get_reals(&[r], core::slice::from_mut(&mut value))?;
+        Ok(value)
     }
 
     fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), ModelFailure> {
-        // The usual batch once q is set: outputs of the evaluated tick, read without a call
-        // per value.
+        // The usual batches, each decided once: outputs of the evaluated tick (once q is
+        // set), or time-only outputs while the tick is pending (before q is set).
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        let outputs = || vrs.iter().map(|r| Output::decode(*r));
+        if outputs().all(|o| o.is_some()) {
+            if let Some(running) = &self.running {
+                if running.before_evaluation.is_some() {
+                    for (o, out) in outputs().flatten().zip(values.iter_mut()) {
+                        *out = Self::tick_real(&running.committed, o);
+                    }
+                    return Ok(());
+                }
+            }
+            if outputs().all(|o| o.is_some_and(Output::time_only))
+                && self.pending_reals(outputs().flatten(), values)?
+            {
+                return Ok(());
+            }
+        }
         for (r, out) in vrs.iter().zip(values.iter_mut()) {
-            let evaluated = self
-                .running
-                .as_ref()
-                .filter(|running| running.before_evaluation.is_some());
-            *out = match (evaluated, Output::decode(*r)) {
-                (Some(running), Some(output)) => Self::tick_real(&running.committed, output),
-                _ => self.get_real(*r)?,
-            };
+            *out = self.read_real(*r)?;
         }
         Ok(())
     }
