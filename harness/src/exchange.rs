@@ -1,7 +1,7 @@
 //! The master's transfers, as the plan lays them out: per component and group, one
 //! batched Get or Set per base type between the instance and the value slots, with buffers
 //! allocated once.
-use crate::instance::Instance;
+use crate::instance::{Instance, PreparedRefs};
 use crate::model_description::BaseType;
 use crate::plan::{ComponentPlan, Transfer};
 use crate::Result;
@@ -41,8 +41,9 @@ type Source = (usize, f64, f64);
 trait Exchanged: Copy + Default {
     fn to_store(self) -> f64;
     fn from_store(value: f64, factor: f64, offset: f64) -> Self;
-    fn get(instance: &mut Instance, refs: &[u32], values: &mut [Self]) -> Result<()>;
-    fn set(instance: &mut Instance, refs: &[u32], values: &[Self]) -> Result<()>;
+    const BASE_TYPE: BaseType;
+    fn get(instance: &mut Instance, refs: &PreparedRefs, values: &mut [Self]) -> Result<()>;
+    fn set(instance: &mut Instance, refs: &PreparedRefs, values: &[Self]) -> Result<()>;
 }
 
 impl Exchanged for f64 {
@@ -52,11 +53,12 @@ impl Exchanged for f64 {
     fn from_store(value: f64, factor: f64, offset: f64) -> Self {
         factor * value + offset
     }
-    fn get(instance: &mut Instance, refs: &[u32], values: &mut [Self]) -> Result<()> {
-        instance.get_real(refs, values)
+    const BASE_TYPE: BaseType = BaseType::Real;
+    fn get(instance: &mut Instance, refs: &PreparedRefs, values: &mut [Self]) -> Result<()> {
+        instance.get_real_prepared(refs, values)
     }
-    fn set(instance: &mut Instance, refs: &[u32], values: &[Self]) -> Result<()> {
-        instance.set_real(refs, values)
+    fn set(instance: &mut Instance, refs: &PreparedRefs, values: &[Self]) -> Result<()> {
+        instance.set_real_prepared(refs, values)
     }
 }
 
@@ -67,11 +69,12 @@ impl Exchanged for i32 {
     fn from_store(value: f64, _: f64, _: f64) -> Self {
         value as i32
     }
-    fn get(instance: &mut Instance, refs: &[u32], values: &mut [Self]) -> Result<()> {
-        instance.get_integer(refs, values)
+    const BASE_TYPE: BaseType = BaseType::Integer;
+    fn get(instance: &mut Instance, refs: &PreparedRefs, values: &mut [Self]) -> Result<()> {
+        instance.get_integer(refs.refs(), values)
     }
-    fn set(instance: &mut Instance, refs: &[u32], values: &[Self]) -> Result<()> {
-        instance.set_integer(refs, values)
+    fn set(instance: &mut Instance, refs: &PreparedRefs, values: &[Self]) -> Result<()> {
+        instance.set_integer(refs.refs(), values)
     }
 }
 
@@ -86,18 +89,20 @@ impl Exchanged for bool {
     fn from_store(value: f64, _: f64, _: f64) -> Self {
         value != 0.0
     }
-    fn get(instance: &mut Instance, refs: &[u32], values: &mut [Self]) -> Result<()> {
-        instance.get_boolean(refs, values)
+    const BASE_TYPE: BaseType = BaseType::Boolean;
+    fn get(instance: &mut Instance, refs: &PreparedRefs, values: &mut [Self]) -> Result<()> {
+        instance.get_boolean(refs.refs(), values)
     }
-    fn set(instance: &mut Instance, refs: &[u32], values: &[Self]) -> Result<()> {
-        instance.set_boolean(refs, values)
+    fn set(instance: &mut Instance, refs: &PreparedRefs, values: &[Self]) -> Result<()> {
+        instance.set_boolean(refs.refs(), values)
     }
 }
 
-/// One batched transfer of one base type: value references, what each is read into or
-/// written from (`L`: a slot for reads, a [`Source`] for writes), and a buffer.
+/// One batched transfer of one base type: value references (prepared on the instance),
+/// what each is read into or written from (`L`: a slot for reads, a [`Source`] for
+/// writes), and a buffer.
 struct Batch<T, L> {
-    refs: Vec<u32>,
+    refs: PreparedRefs,
     links: Vec<L>,
     buf: Vec<T>,
     /// Sets: every source is known; Gets: every slot has been read (true from the first
@@ -105,29 +110,23 @@ struct Batch<T, L> {
     all_known: bool,
 }
 
-impl<T, L> Default for Batch<T, L> {
-    fn default() -> Self {
+impl<T: Exchanged, L> Batch<T, L> {
+    /// The transfers `(value reference, link)` of `T`'s base type, prepared on `instance`.
+    fn new(instance: &Instance, transfers: Vec<(u32, L)>) -> Self {
+        let (refs, links): (Vec<u32>, Vec<L>) = transfers.into_iter().unzip();
         Batch {
-            refs: Vec::new(),
-            links: Vec::new(),
-            buf: Vec::new(),
+            refs: instance.prepare(T::BASE_TYPE, &refs),
+            buf: vec![T::default(); links.len()],
+            links,
             all_known: false,
         }
-    }
-}
-
-impl<T: Exchanged, L> Batch<T, L> {
-    fn push(&mut self, vr: u32, link: L) {
-        self.refs.push(vr);
-        self.links.push(link);
-        self.buf.push(T::default());
     }
 }
 
 impl<T: Exchanged> Batch<T, usize> {
     /// Reads the outputs into their slots.
     fn get(&mut self, instance: &mut Instance, values: &mut Values) -> Result<()> {
-        if self.refs.is_empty() {
+        if self.links.is_empty() {
             return Ok(());
         }
         T::get(instance, &self.refs, &mut self.buf)?;
@@ -149,7 +148,7 @@ impl<T: Exchanged> Batch<T, Source> {
     /// Sets the inputs whose sources are known (all of them after the first exchange); an
     /// input whose source is not yet known keeps its own start value.
     fn set(&mut self, instance: &mut Instance, values: &Values) -> Result<()> {
-        if self.refs.is_empty() {
+        if self.links.is_empty() {
             return Ok(());
         }
         for (b, (s, factor, offset)) in self.buf.iter_mut().zip(&self.links) {
@@ -161,9 +160,10 @@ impl<T: Exchanged> Batch<T, Source> {
         if self.all_known {
             return T::set(instance, &self.refs, &self.buf);
         }
-        for ((r, x), b) in self.refs.iter().zip(&self.links).zip(&self.buf) {
+        for ((r, x), b) in self.refs.refs().iter().zip(&self.links).zip(&self.buf) {
             if values.known[x.0] {
-                T::set(instance, &[*r], &[*b])?;
+                let one = instance.prepare(T::BASE_TYPE, &[*r]);
+                T::set(instance, &one, &[*b])?;
             }
         }
         Ok(())
@@ -171,7 +171,6 @@ impl<T: Exchanged> Batch<T, Source> {
 }
 
 /// Batched reads of one group of outputs into the slots, per base type.
-#[derive(Default)]
 struct Gets {
     real: Batch<f64, usize>,
     integer: Batch<i32, usize>,
@@ -180,22 +179,38 @@ struct Gets {
     string: (Vec<u32>, Vec<usize>),
 }
 
+/// The `(value reference, link)` of the transfers of each base type (Enumerations with
+/// the Integers), in order: Real, Integer, Boolean, String.
+fn by_type<L>(transfers: &[Transfer], link: impl Fn(&Transfer) -> L) -> [Vec<(u32, L)>; 4] {
+    let mut split: [Vec<(u32, L)>; 4] = Default::default();
+    for t in transfers {
+        let kind = match t.base_type {
+            BaseType::Real => 0,
+            BaseType::Integer | BaseType::Enumeration => 1,
+            BaseType::Boolean => 2,
+            BaseType::String => 3,
+        };
+        split[kind].push((t.value_reference, link(t)));
+    }
+    split
+}
+
 impl Gets {
-    fn new(transfers: &[Transfer]) -> Self {
-        let mut gets = Gets::default();
-        for t in transfers {
-            let (vr, slot) = (t.value_reference, t.slot);
-            match t.base_type {
-                BaseType::Real => gets.real.push(vr, slot),
-                BaseType::Integer | BaseType::Enumeration => gets.integer.push(vr, slot),
-                BaseType::Boolean => gets.boolean.push(vr, slot),
-                BaseType::String => {
-                    gets.string.0.push(vr);
-                    gets.string.1.push(slot);
-                }
-            }
+    fn new(instance: &Instance, transfers: &[Transfer]) -> Self {
+        let [real, integer, boolean, string] = by_type(transfers, |t| t.slot);
+        Gets {
+            real: Batch::new(instance, real),
+            integer: Batch::new(instance, integer),
+            boolean: Batch::new(instance, boolean),
+            string: string.into_iter().unzip(),
         }
-        gets
+    }
+
+    fn is_empty(&self) -> bool {
+        self.real.links.is_empty()
+            && self.integer.links.is_empty()
+            && self.boolean.links.is_empty()
+            && self.string.0.is_empty()
     }
 
     fn run(&mut self, instance: &mut Instance, values: &mut Values) -> Result<()> {
@@ -214,7 +229,6 @@ impl Gets {
 }
 
 /// Batched writes of one group of inputs from the slots, per base type.
-#[derive(Default)]
 struct Sets {
     real: Batch<f64, Source>,
     integer: Batch<i32, Source>,
@@ -222,19 +236,18 @@ struct Sets {
 }
 
 impl Sets {
-    fn new(transfers: &[Transfer]) -> Self {
-        let mut sets = Sets::default();
-        for t in transfers {
-            let (vr, source) = (t.value_reference, (t.slot, t.factor, t.offset));
-            match t.base_type {
-                BaseType::Real => sets.real.push(vr, source),
-                BaseType::Integer | BaseType::Enumeration => sets.integer.push(vr, source),
-                BaseType::Boolean => sets.boolean.push(vr, source),
-                // The plan drives no String input (the system refuses such connections).
-                BaseType::String => {}
-            }
+    fn new(instance: &Instance, transfers: &[Transfer]) -> Self {
+        // The plan drives no String input (the system refuses such connections).
+        let [real, integer, boolean, _] = by_type(transfers, |t| (t.slot, t.factor, t.offset));
+        Sets {
+            real: Batch::new(instance, real),
+            integer: Batch::new(instance, integer),
+            boolean: Batch::new(instance, boolean),
         }
-        sets
+    }
+
+    fn is_empty(&self) -> bool {
+        self.real.links.is_empty() && self.integer.links.is_empty() && self.boolean.links.is_empty()
     }
 
     fn run(&mut self, instance: &mut Instance, values: &Values) -> Result<()> {
@@ -242,6 +255,19 @@ impl Sets {
         self.integer.set(instance, values)?;
         self.boolean.set(instance, values)
     }
+}
+
+/// One group of an [`Exchange`]'s transfers (see [`ComponentPlan`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Group {
+    /// The outputs that depend on no driven input.
+    FreeOutputs,
+    /// The inputs that feed through to some output.
+    FedInputs,
+    /// The outputs that depend on them.
+    FedOutputs,
+    /// The inputs that feed through to no output.
+    OtherInputs,
 }
 
 /// The transfers between one instance and the slots (see [`ComponentPlan`]).
@@ -253,12 +279,14 @@ pub(crate) struct Exchange {
 }
 
 impl Exchange {
-    pub fn new(plan: &ComponentPlan) -> Self {
+    /// The transfers of `plan`, prepared on its `instance` (after its model structure is
+    /// declared).
+    pub fn new(plan: &ComponentPlan, instance: &Instance) -> Self {
         Exchange {
-            free_outputs: Gets::new(&plan.free_outputs),
-            fed_outputs: Gets::new(&plan.fed_outputs),
-            fed_inputs: Sets::new(&plan.fed_inputs),
-            other_inputs: Sets::new(&plan.other_inputs),
+            free_outputs: Gets::new(instance, &plan.free_outputs),
+            fed_outputs: Gets::new(instance, &plan.fed_outputs),
+            fed_inputs: Sets::new(instance, &plan.fed_inputs),
+            other_inputs: Sets::new(instance, &plan.other_inputs),
         }
     }
 
@@ -274,18 +302,31 @@ impl Exchange {
         self.other_inputs.run(instance, values)
     }
 
-    /// Gauss-Seidel at a communication point: the outputs that depend on no driven input,
-    /// then the feedthrough inputs (their sources were exchanged earlier in the order),
-    /// then the outputs that depend on them. The other inputs are set once every
-    /// component has been read ([`Exchange::set_other`]).
-    pub fn gauss_seidel(&mut self, instance: &mut Instance, values: &mut Values) -> Result<()> {
-        self.free_outputs.run(instance, values)?;
-        self.fed_inputs.run(instance, values)?;
-        self.fed_outputs.run(instance, values)
+    /// Whether `group` has no transfer (running it does nothing).
+    pub fn is_empty(&self, group: Group) -> bool {
+        match group {
+            Group::FreeOutputs => self.free_outputs.is_empty(),
+            Group::FedInputs => self.fed_inputs.is_empty(),
+            Group::FedOutputs => self.fed_outputs.is_empty(),
+            Group::OtherInputs => self.other_inputs.is_empty(),
+        }
     }
 
-    /// The inputs that feed through to no output, from the outputs at the current point.
-    pub fn set_other(&mut self, instance: &mut Instance, values: &Values) -> Result<()> {
-        self.other_inputs.run(instance, values)
+    /// The transfers of `group`. Gauss-Seidel at a communication point runs, per
+    /// component in the order, the outputs that depend on no driven input, then the
+    /// feedthrough inputs (their sources were exchanged earlier in the order), then the
+    /// outputs that depend on them; the other inputs once every component has been read.
+    pub fn run(
+        &mut self,
+        group: Group,
+        instance: &mut Instance,
+        values: &mut Values,
+    ) -> Result<()> {
+        match group {
+            Group::FreeOutputs => self.free_outputs.run(instance, values),
+            Group::FedInputs => self.fed_inputs.run(instance, values),
+            Group::FedOutputs => self.fed_outputs.run(instance, values),
+            Group::OtherInputs => self.other_inputs.run(instance, values),
+        }
     }
 }

@@ -12,6 +12,7 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr::NonNull;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use crate::binary::{self, Binary, CallbackFunctions, LogEnvironment, RawStatus, Status};
@@ -115,6 +116,38 @@ struct Feedthrough {
     /// every step, so each is checked once per pattern of set inputs, not per value
     /// reference at every step.
     approved: Vec<Approval>,
+    /// Unique per table built from a model structure (0: none), so that a
+    /// [`PreparedRefs`] is used only with the table it was looked up in.
+    id: u64,
+}
+
+/// Ids of the [`Feedthrough`] tables built so far.
+static FEEDTHROUGH_IDS: AtomicU64 = AtomicU64::new(1);
+
+/// Value references of one base type, looked up once in an instance's model structure
+/// for repeated batched Gets or Sets ([`Instance::prepare`]): a master repeats the same
+/// batches at every step, and the harness rule then costs a few bit operations per call
+/// instead of a lookup per value reference.
+#[derive(Debug, Clone)]
+pub struct PreparedRefs {
+    space: Space,
+    refs: Vec<u32>,
+    /// The [`Feedthrough`] table they were looked up in; with another, the full checks run.
+    table: u64,
+    /// For a Set: the declared inputs among them (bit set over the inputs) ...
+    input_bits: Vec<u64>,
+    /// ... and whether any of them is not a declared input.
+    sets_other: bool,
+    /// For a Get: each one's declared dependencies among the inputs, `words` per
+    /// reference (none for a reference that is not an output, which is then refused).
+    dependencies: Vec<u64>,
+}
+
+impl PreparedRefs {
+    /// The value references.
+    pub fn refs(&self) -> &[u32] {
+        &self.refs
+    }
 }
 
 /// A batch of reads found allowed after exactly these inputs were set.
@@ -175,6 +208,72 @@ impl Feedthrough {
             set_other: false,
             any_set: false,
             approved: Vec::new(),
+            id: FEEDTHROUGH_IDS.fetch_add(1, Ordering::Relaxed),
+        }
+    }
+
+    /// Looks `refs` up once, for [`Feedthrough::note_prepared`] and
+    /// [`Feedthrough::allows_prepared`].
+    fn prepare(&self, space: Space, refs: &[u32]) -> PreparedRefs {
+        let mut input_bits = vec![0u64; self.words];
+        let mut sets_other = false;
+        for &r in refs {
+            match self.inputs.find(space, r) {
+                Some(i) => input_bits[i / 64] |= 1 << (i % 64),
+                None => sets_other = true,
+            }
+        }
+        PreparedRefs {
+            space,
+            refs: refs.to_vec(),
+            table: self.id,
+            input_bits,
+            sets_other,
+            dependencies: refs
+                .iter()
+                .flat_map(|&r| {
+                    let at = self.output_positions.find(space, r);
+                    let mask =
+                        at.and_then(|i| self.masks.get(i * self.words..(i + 1) * self.words));
+                    let none = [0].repeat(self.words);
+                    mask.map_or(none, <[u64]>::to_vec)
+                })
+                .collect(),
+        }
+    }
+
+    /// [`Feedthrough::note_set`] of prepared references.
+    #[inline]
+    fn note_prepared(&mut self, prepared: &PreparedRefs) {
+        if prepared.table != self.id || self.id == 0 {
+            return self.note_set(prepared.space, &prepared.refs);
+        }
+        self.any_set = true;
+        self.set_other |= prepared.sets_other;
+        for (w, b) in self.set_inputs.iter_mut().zip(&prepared.input_bits) {
+            *w |= b;
+        }
+    }
+
+    /// Whether every prepared reference may be read now ([`Feedthrough::allows`] of each);
+    /// `false` also when they were prepared with another table (then the full check
+    /// decides).
+    #[inline]
+    fn allows_prepared(&self, prepared: &PreparedRefs) -> bool {
+        if !self.any_set {
+            return true;
+        }
+        if self.set_other || prepared.table != self.id || self.id == 0 {
+            return false;
+        }
+        match self.set_inputs[..] {
+            // Up to 64 inputs, the usual case: one word per output.
+            [set] => prepared.dependencies.iter().all(|m| m & set != 0),
+            [] => false,
+            _ => prepared
+                .dependencies
+                .chunks(self.words.max(1))
+                .all(|m| m.iter().zip(&self.set_inputs).any(|(m, s)| m & s != 0)),
         }
     }
 
@@ -204,7 +303,11 @@ impl Feedthrough {
 
     fn clear(&mut self) {
         if self.any_set {
-            self.set_inputs.iter_mut().for_each(|w| *w = 0);
+            match &mut self.set_inputs[..] {
+                // Up to 64 inputs, the usual case: no call of memset per step.
+                [word] => *word = 0,
+                words => words.fill(0),
+            }
             self.set_other = false;
             self.any_set = false;
         }
@@ -275,6 +378,22 @@ impl Feedthrough {
         }
     }
 }
+
+/// The states in which values may be read.
+const GETTABLE: [InstanceState; 5] = [
+    InstanceState::InitializationMode,
+    InstanceState::StepComplete,
+    InstanceState::StepFailed,
+    InstanceState::Terminated,
+    InstanceState::Error,
+];
+
+/// The states in which values may be written.
+const SETTABLE: [InstanceState; 3] = [
+    InstanceState::Instantiated,
+    InstanceState::InitializationMode,
+    InstanceState::StepComplete,
+];
 
 /// fmi2OK as returned across the ABI.
 const RAW_OK: RawStatus = 0;
@@ -717,16 +836,7 @@ impl Instance {
     }
 
     fn before_get(&mut self, function: &'static str, space: Space, refs: &[u32]) -> Result<()> {
-        self.require(
-            function,
-            &[
-                InstanceState::InitializationMode,
-                InstanceState::StepComplete,
-                InstanceState::StepFailed,
-                InstanceState::Terminated,
-                InstanceState::Error,
-            ],
-        )?;
+        self.require(function, &GETTABLE)?;
         if self.feedthrough.any_set && !self.feedthrough.approved(space, refs) {
             for &r in refs {
                 // `refusal` has the last word (and the message) when the fast path balks.
@@ -742,14 +852,7 @@ impl Instance {
     }
 
     fn before_set(&mut self, function: &'static str, space: Space, refs: &[u32]) -> Result<()> {
-        self.require(
-            function,
-            &[
-                InstanceState::Instantiated,
-                InstanceState::InitializationMode,
-                InstanceState::StepComplete,
-            ],
-        )?;
+        self.require(function, &SETTABLE)?;
         if !refs.is_empty() && self.state == InstanceState::StepComplete {
             self.feedthrough.note_set(space, refs);
         }
@@ -771,10 +874,64 @@ impl Instance {
     pub fn get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<()> {
         self.length_check("fmi2GetReal", refs.len(), values.len())?;
         self.before_get("fmi2GetReal", Space::Real, refs)?;
+        self.call_get_real(refs, values)
+    }
+
+    /// Prepares `refs` of `base_type` for repeated [`Instance::get_real_prepared`] or
+    /// [`Instance::set_real_prepared`] (after [`Instance::use_model_structure`]).
+    pub fn prepare(&self, base_type: BaseType, refs: &[u32]) -> PreparedRefs {
+        self.feedthrough.prepare(Space::of(base_type), refs)
+    }
+
+    /// [`Instance::get_real`] of prepared Real references: the same checks and errors.
+    pub fn get_real_prepared(&mut self, refs: &PreparedRefs, values: &mut [f64]) -> Result<()> {
+        const F: &str = "fmi2GetReal";
+        self.length_check(F, refs.refs.len(), values.len())?;
+        self.prepared_space(F, refs, Space::Real)?;
+        if !self.feedthrough.allows_prepared(refs) || !GETTABLE.contains(&self.state) {
+            // The full checks decide, with their message.
+            self.before_get(F, Space::Real, &refs.refs)?;
+        }
+        self.call_get_real(&refs.refs, values)
+    }
+
+    /// [`Instance::set_real`] of prepared Real references: the same checks and errors.
+    pub fn set_real_prepared(&mut self, refs: &PreparedRefs, values: &[f64]) -> Result<()> {
+        const F: &str = "fmi2SetReal";
+        self.length_check(F, refs.refs.len(), values.len())?;
+        self.prepared_space(F, refs, Space::Real)?;
+        self.require(F, &SETTABLE)?;
+        if !refs.refs.is_empty() && self.state == InstanceState::StepComplete {
+            self.feedthrough.note_prepared(refs);
+        }
+        self.call_set_real(&refs.refs, values)
+    }
+
+    /// That prepared references are of the function's base type.
+    fn prepared_space(
+        &self,
+        function: &'static str,
+        refs: &PreparedRefs,
+        space: Space,
+    ) -> Result<()> {
+        if refs.space == space {
+            return Ok(());
+        }
+        Err(self.refuse(
+            function,
+            format!(
+                "value references prepared as {:?}, not {space:?}",
+                refs.space
+            ),
+        ))
+    }
+
+    fn call_get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<()> {
         if refs.is_empty() {
             return Ok(());
         }
-        // SAFETY: both slices have `refs.len()` elements; a live component.
+        // SAFETY: both slices have `refs.len()` elements (checked by the callers); a live
+        // component.
         let s = unsafe {
             (self.binary.functions.get_real)(
                 self.raw(),
@@ -784,6 +941,17 @@ impl Instance {
             )
         };
         self.check_ok("fmi2GetReal", s)
+    }
+
+    fn call_set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<()> {
+        if refs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: both slices have `refs.len()` elements (checked by the callers).
+        let s = unsafe {
+            (self.binary.functions.set_real)(self.raw(), refs.as_ptr(), refs.len(), values.as_ptr())
+        };
+        self.check_ok("fmi2SetReal", s)
     }
 
     /// `fmi2GetInteger` (also for Enumerations).
@@ -868,14 +1036,7 @@ impl Instance {
     pub fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<()> {
         self.length_check("fmi2SetReal", refs.len(), values.len())?;
         self.before_set("fmi2SetReal", Space::Real, refs)?;
-        if refs.is_empty() {
-            return Ok(());
-        }
-        // SAFETY: both slices have `refs.len()` elements.
-        let s = unsafe {
-            (self.binary.functions.set_real)(self.raw(), refs.as_ptr(), refs.len(), values.as_ptr())
-        };
-        self.check_ok("fmi2SetReal", s)
+        self.call_set_real(refs, values)
     }
 
     /// `fmi2SetInteger` (also for Enumerations).
@@ -1034,7 +1195,9 @@ impl Drop for Instance {
 
 #[cfg(test)]
 mod tests {
-    use super::{LogRecord, LogState, Positions, Space, Status, MAX_DENSE_VR, NOTABLE_MESSAGES};
+    use super::{
+        Feedthrough, LogRecord, LogState, Positions, Space, Status, MAX_DENSE_VR, NOTABLE_MESSAGES,
+    };
 
     /// Issue 12, item 12: what the summary lists and the exit status counts. Warnings and
     /// errors are counted apart, Discard is listed but is no error, OK messages are
@@ -1099,5 +1262,75 @@ mod tests {
             }
         }
         assert_eq!(Positions::new(Vec::new()).find(Space::Real, 0), None);
+    }
+
+    /// Inputs Real 1, 2, 3 and Integer 1; outputs Real 10 (depends on Real 1), 11 (on
+    /// Real 2 and Integer 1) and 12 (on none).
+    fn table(id: u64) -> Feedthrough {
+        let outputs = [(Space::Real, 10), (Space::Real, 11), (Space::Real, 12)];
+        Feedthrough {
+            inputs: Positions::new(vec![
+                (Space::Real, 1),
+                (Space::Real, 2),
+                (Space::Real, 3),
+                (Space::Integer, 1),
+            ]),
+            outputs: outputs
+                .iter()
+                .map(|&(s, r)| (s, r, format!("y{r}")))
+                .collect(),
+            masks: vec![0b0001, 0b1010, 0],
+            words: 1,
+            output_positions: Positions::new(outputs.to_vec()),
+            set_inputs: vec![0],
+            set_other: false,
+            any_set: false,
+            approved: Vec::new(),
+            id,
+        }
+    }
+
+    /// Issue 13: prepared references (looked up once, as the master's batches are) follow
+    /// the harness rule as the per-reference checks do, for every combination of the sets
+    /// below: never allowed where those refuse, and decided alone but for an empty batch
+    /// or a set of a non-input; prepared with another table they leave the decision to
+    /// those checks.
+    #[test]
+    fn issue_13_prepared_references_follow_the_same_rule() {
+        let sets: [(Space, &[u32]); 5] = [
+            (Space::Real, &[1]),
+            (Space::Real, &[2, 3]),
+            (Space::Integer, &[1]),
+            (Space::Real, &[3]),
+            (Space::Real, &[5]),
+        ];
+        let gets: [&[u32]; 7] = [&[10], &[11], &[12], &[10, 11], &[10, 12], &[99], &[]];
+        let other = table(8);
+        for subset in 0..1u32 << sets.len() {
+            let (mut checked, mut prepared) = (table(7), table(7));
+            for (i, (space, refs)) in sets.iter().enumerate() {
+                if subset & 1 << i != 0 {
+                    checked.note_set(*space, refs);
+                    prepared.note_prepared(&prepared.prepare(*space, refs));
+                }
+            }
+            assert_eq!(checked.set_inputs, prepared.set_inputs, "sets {subset:b}");
+            assert_eq!(
+                (checked.set_other, checked.any_set),
+                (prepared.set_other, prepared.any_set)
+            );
+            for refs in gets {
+                let allowed = refs.iter().all(|r| checked.allows(Space::Real, *r));
+                let p = prepared.prepare(Space::Real, refs);
+                let fast = prepared.allows_prepared(&p);
+                // Never allows what the full checks refuse; where it balks, they decide.
+                assert!(!fast || allowed, "{refs:?} after {subset:b}");
+                if !refs.is_empty() && !checked.set_other {
+                    assert_eq!(fast, allowed, "{refs:?} after {subset:b}");
+                }
+                let foreign = other.prepare(Space::Real, refs);
+                assert_eq!(prepared.allows_prepared(&foreign), subset == 0);
+            }
+        }
     }
 }

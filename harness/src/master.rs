@@ -21,7 +21,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::binary::Binary;
-use crate::exchange::{Exchange, Values};
+use crate::exchange::{Exchange, Group, Values};
 use crate::input::InputSignals;
 use crate::instance::{Instance, InstanceState, StepOutcome};
 use crate::model_description::{BaseType, Value};
@@ -92,6 +92,9 @@ struct Run<'a> {
     input: Option<&'a InputSignals>,
     instances: Vec<Instance>,
     exchanges: Vec<Exchange>,
+    /// The Gauss-Seidel exchange at a communication point as (component, group), the
+    /// groups without transfers left out (see [`Exchange::run`]).
+    gauss_seidel: Vec<(usize, Group)>,
     values: Values,
     /// The recorded columns' slots, numbers and strings.
     number_slots: Vec<usize>,
@@ -116,15 +119,18 @@ impl<'a> Run<'a> {
             let chosen = columns.filter(|c| (c.base_type == BaseType::String) == strings);
             chosen.map(|c| c.slot).collect()
         };
+        let exchanges = plan.components.iter().zip(&instances);
         let mut run = Run {
             plan,
             input,
+            exchanges: exchanges.map(|(c, i)| Exchange::new(c, i)).collect(),
+            gauss_seidel: Vec::new(),
             instances,
-            exchanges: plan.components.iter().map(Exchange::new).collect(),
             values: Values::new(plan.slots, &plan.initial),
             number_slots: slots_of(false),
             text_slots: slots_of(true),
         };
+        run.gauss_seidel = run.gauss_seidel_order();
         run.apply_inputs(plan.grid.start_time);
         // Initialization in the feedthrough order: Set inputs -> Exit -> Get outputs.
         for &k in &plan.order {
@@ -151,12 +157,20 @@ impl<'a> Run<'a> {
         }
     }
 
+    /// The (component, group) list of [`Run::gauss_seidel`].
+    fn gauss_seidel_order(&self) -> Vec<(usize, Group)> {
+        let order = &self.plan.order;
+        let read = [Group::FreeOutputs, Group::FedInputs, Group::FedOutputs];
+        let reads = order.iter().flat_map(|&k| read.map(|g| (k, g)));
+        let others = order.iter().map(|&k| (k, Group::OtherInputs));
+        let all = reads.chain(others);
+        all.filter(|&(k, g)| !self.exchanges[k].is_empty(g))
+            .collect()
+    }
+
     fn gauss_seidel_point(&mut self) -> Result<()> {
-        for &k in &self.plan.order {
-            self.exchanges[k].gauss_seidel(&mut self.instances[k], &mut self.values)?;
-        }
-        for &k in &self.plan.order {
-            self.exchanges[k].set_other(&mut self.instances[k], &self.values)?;
+        for &(k, group) in &self.gauss_seidel {
+            self.exchanges[k].run(group, &mut self.instances[k], &mut self.values)?;
         }
         Ok(())
     }

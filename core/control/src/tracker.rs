@@ -107,7 +107,9 @@ impl Tracker {
         self.controller.status()
     }
 
-    /// The runtime state, to resume this run later with [`Tracker::restore`].
+    /// The runtime state, to resume this run later with [`Tracker::restore`]. Inline: the
+    /// controller FMU takes one before each evaluated tick, into its own field.
+    #[inline]
     pub fn snapshot(&self) -> TrackerState {
         TrackerState {
             next_tick: self.next_tick,

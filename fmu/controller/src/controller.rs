@@ -357,32 +357,27 @@ impl ControllerFmu {
         Ok((due && running.before_evaluation.is_none()).then_some(&mut running.committed))
     }
 
-    /// Real outputs that depend only on time (q_d, X_d and derivatives, lambda; `outputs`
-    /// must be such) while the tick of the current point is pending, computed without it: a
+    /// Real outputs that depend only on time (q_d, X_d and derivatives, lambda; `vrs` must
+    /// be such) while the tick of the current point is pending, computed without it: a
     /// master may read them before it sets q, and that must not cost (or commit) a
     /// controller tick. One reference sample for the whole batch. `false` (nothing written)
     /// when there is no pending tick: the last tick's outputs hold them.
-    fn pending_reals(
-        &mut self,
-        outputs: impl Iterator<Item = Output>,
-        values: &mut [f64],
-    ) -> Result<bool, ModelFailure> {
+    fn pending_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<bool, ModelFailure> {
         let Some(tracker) = self.pending()? else {
             return Ok(false);
         };
         let tick = tracker.tick_index();
         let s = *tracker.upcoming();
-        for (output, out) in outputs.zip(values.iter_mut()) {
-            *out = match output {
-                Output::DesiredJoint(i) => self.desired_joints(tick, &s)?[i],
-                Output::DesiredPose(i) => s.pose[i],
-                Output::DesiredVelocity(i) => s.velocity[i],
-                Output::DesiredAcceleration(i) => s.acceleration[i],
-                Output::Lambda => s.lambda,
-                // Not time-only: the tick's (the caller passes none such).
-                Output::Torque(_) | Output::PoseEstimate(_) | Output::TauInternal => {
-                    Self::tick_real(self.current()?, output)
-                }
+        for (r, out) in vrs.iter().zip(values.iter_mut()) {
+            *out = match Output::decode(*r) {
+                Some(Output::DesiredJoint(i)) => self.desired_joints(tick, &s)?[i],
+                Some(Output::DesiredPose(i)) => s.pose[i],
+                Some(Output::DesiredVelocity(i)) => s.velocity[i],
+                Some(Output::DesiredAcceleration(i)) => s.acceleration[i],
+                Some(Output::Lambda) => s.lambda,
+                // Not time-only (the callers pass none such): from the tick.
+                Some(o) => Self::tick_real(self.current()?, o),
+                None => self.read_real(*r)?,
             };
         }
         Ok(true)
@@ -440,16 +435,14 @@ impl ControllerFmu {
             }
         }
         let mut value = 0.0;
-        if output.time_only()
-            && self.pending_reals(core::iter::once(output), core::slice::from_mut(&mut value))?
-        {
+        if output.time_only() && self.pending_reals(&[r], core::slice::from_mut(&mut value))? {
             return Ok(value);
         }
         Ok(Self::tick_real(self.current()?, output))
     }
 
     /// A Real output as the tracker's last tick computed it.
-    #[inline]
+    #[inline(always)]
     fn tick_real(tracker: &Tracker, output: Output) -> f64 {
         let o = tracker.controller().output();
         match output {
@@ -503,28 +496,62 @@ impl FmiModel for ControllerFmu {
 
     fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), ModelFailure> {
         // The usual batches, each decided once: outputs of the evaluated tick (once q is
-        // set), or time-only outputs while the tick is pending (before q is set).
+        // set), time-only outputs while the tick is pending (before q is set), or outputs
+        // of which one needs the tick (which holds the time-only ones too, the same bits).
         if vrs.is_empty() {
             return Ok(());
         }
-        let outputs = || vrs.iter().map(|r| Output::decode(*r));
-        if outputs().all(|o| o.is_some()) {
-            if let Some(running) = &self.running {
-                if running.before_evaluation.is_some() {
-                    for (o, out) in outputs().flatten().zip(values.iter_mut()) {
-                        *out = Self::tick_real(&running.committed, o);
-                    }
-                    return Ok(());
-                }
-            }
-            if outputs().all(|o| o.is_some_and(Output::time_only))
-                && self.pending_reals(outputs().flatten(), values)?
-            {
-                return Ok(());
+        let (mut outputs, mut time_only) = (true, true);
+        for r in vrs {
+            match Output::decode(*r) {
+                Some(o) => time_only &= o.time_only(),
+                None => outputs = false,
             }
         }
+        if !outputs {
+            for (r, out) in vrs.iter().zip(values.iter_mut()) {
+                *out = self.read_real(*r)?;
+            }
+            return Ok(());
+        }
+        let evaluated = (self.running.as_ref()).is_some_and(|r| r.before_evaluation.is_some());
+        if !evaluated && time_only && self.pending_reals(vrs, values)? {
+            return Ok(());
+        }
+        let tracker = match &self.running {
+            Some(running) if evaluated => &running.committed,
+            _ => self.current()?,
+        };
         for (r, out) in vrs.iter().zip(values.iter_mut()) {
-            *out = self.read_real(*r)?;
+            if let Some(o) = Output::decode(*r) {
+                *out = Self::tick_real(tracker, o);
+            }
+        }
+        Ok(())
+    }
+
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), ModelFailure> {
+        // The usual batch, the measured angles: written, and the evaluated tick undone once
+        // if any changed (the same value again keeps it).
+        let mut changed = false;
+        for (r, value) in vrs.iter().zip(values) {
+            match input_index(*r) {
+                Some(i) => {
+                    if self.q[i].to_bits() != value.to_bits() {
+                        self.q[i] = *value;
+                        changed = true;
+                    }
+                }
+                None => {
+                    if std::mem::take(&mut changed) {
+                        self.discard_evaluation()?;
+                    }
+                    self.set_real(*r, *value)?;
+                }
+            }
+        }
+        if changed {
+            self.discard_evaluation()?;
         }
         Ok(())
     }
