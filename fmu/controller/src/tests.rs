@@ -438,3 +438,54 @@ fn issue_12_tick_count_per_call_order() {
     assert_eq!(taus_twice, taus);
     assert_eq!(read_first, 2 * u64::from(steps) - 1);
 }
+
+/// As [`ticks_for_order`] without `twice`, through the batched calls a master makes: q in
+/// one set_reals, tau and tau_internal in one get_reals. Returns the ticks and each step's
+/// tau[1].
+fn ticks_batched(steps: u32, set_first: bool) -> (u64, Vec<u64>) {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let mut c = initialized(|_| ()).unwrap();
+    let before = c.ticks_computed();
+    let outputs = [
+        vr::TAU[0],
+        vr::TAU[1],
+        vr::TAU[2],
+        vr::TAU[3],
+        vr::TAU_INTERNAL,
+    ];
+    let mut taus = Vec::new();
+    for n in 0..steps {
+        let q = wobbling_q(n);
+        if set_first {
+            c.set_reals(&vr::Q, &q).unwrap();
+        }
+        let mut values = [0.0; 5];
+        c.get_reals(&outputs, &mut values).unwrap();
+        taus.push(values[0].to_bits());
+        if !set_first {
+            c.set_reals(&vr::Q, &q).unwrap();
+        }
+        c.do_step(f64::from(n) * 1e-4, 1e-4, &mut Log::new(&logger))
+            .unwrap();
+    }
+    (c.ticks_computed() - before, taus)
+}
+
+/// Issue 13: the batched Set of q and Get of the torques (one decision per batch) compute
+/// the same ticks and torques as value-by-value calls, in both call orders: in the
+/// read-first one the tick evaluated with the old q must be undone once the new q arrives.
+#[test]
+fn issue_13_batched_calls_tick_as_value_by_value_calls() {
+    let steps = 500;
+    for set_first in [true, false] {
+        let (ticks, taus) = ticks_batched(steps, set_first);
+        assert_eq!(
+            (ticks, taus),
+            ticks_for_order(steps, set_first, false),
+            "set q first: {set_first}"
+        );
+        // One tick per step, plus one undone per step but the first when tau is read first.
+        let expected = if set_first { steps } else { 2 * steps - 1 };
+        assert_eq!(ticks, u64::from(expected), "set q first: {set_first}");
+    }
+}
