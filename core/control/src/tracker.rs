@@ -107,9 +107,7 @@ impl Tracker {
         self.controller.status()
     }
 
-    /// The runtime state, to resume this run later with [`Tracker::restore`]. Inline: the
-    /// controller FMU takes one before each evaluated tick, into its own field.
-    #[inline]
+    /// The runtime state, to resume this run later with [`Tracker::restore`].
     pub fn snapshot(&self) -> TrackerState {
         TrackerState {
             next_tick: self.next_tick,
