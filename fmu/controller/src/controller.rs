@@ -317,24 +317,30 @@ impl ControllerFmu {
         Ok((due && running.before_evaluation.is_none()).then_some(&mut running.committed))
     }
 
-    /// A Real output that depends only on time (q_d, X_d and derivatives, lambda) while the
-    /// tick of the current point is pending, computed without it: a master may read them
-    /// before it sets q, and that must not cost (or commit) a controller tick. `None` when
-    /// there is no pending tick: the last tick's outputs hold them.
-    fn pending_real(&mut self, output: Output) -> Result<Option<f64>, ModelFailure> {
+    /// Real outputs that depend only on time (q_d, X_d and derivatives, lambda; `vrs` must
+    /// be such) while the tick of the current point is pending, computed without it: a
+    /// master may read them before it sets q, and that must not cost (or commit) a
+    /// controller tick. One reference sample for the whole batch. `false` (nothing written)
+    /// when there is no pending tick: the last tick's outputs hold them.
+    fn pending_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<bool, ModelFailure> {
         let Some(tracker) = self.pending()? else {
-            return Ok(None);
+            return Ok(false);
         };
         let tick = tracker.tick_index();
-        let s = tracker.upcoming();
-        Ok(match output {
-            Output::DesiredJoint(i) => Some(self.desired_joints(tick, &s)?[i]),
-            Output::DesiredPose(i) => Some(s.pose[i]),
-            Output::DesiredVelocity(i) => Some(s.velocity[i]),
-            Output::DesiredAcceleration(i) => Some(s.acceleration[i]),
-            Output::Lambda => Some(s.lambda),
-            Output::Torque(_) | Output::PoseEstimate(_) | Output::TauInternal => None,
-        })
+        let s = *tracker.upcoming();
+        for (r, out) in vrs.iter().zip(values.iter_mut()) {
+            *out = match Output::decode(*r) {
+                Some(Output::DesiredJoint(i)) => self.desired_joints(tick, &s)?[i],
+                Some(Output::DesiredPose(i)) => s.pose[i],
+                Some(Output::DesiredVelocity(i)) => s.velocity[i],
+                Some(Output::DesiredAcceleration(i)) => s.acceleration[i],
+                Some(Output::Lambda) => s.lambda,
+                // Not time-only (the callers pass none such): from the tick.
+                Some(o) => Self::tick_real(self.current()?, o),
+                None => self.read_real(*r)?,
+            };
+        }
+        Ok(true)
     }
 
     /// q_d [rad] of `sample`, the one of tick `tick`: inverse kinematics, once per tick.
@@ -371,8 +377,32 @@ impl ControllerFmu {
         Ok(matches!(self.current()?.status(), Status::Faulted(_)))
     }
 
+    /// One Real, outside the usual batches of [`FmiModel::get_reals`].
+    fn read_real(&mut self, r: u32) -> Result<f64, ModelFailure> {
+        // Outputs first: a master reads them every step, parameters and inputs rarely.
+        let Some(output) = Output::decode(r) else {
+            if let Some(value) = self.params.get_real(r) {
+                return Ok(value);
+            }
+            if let Some(i) = input_index(r) {
+                return Ok(self.q[i]);
+            }
+            return Err(fail(format!("no Real with value reference {r}")));
+        };
+        if let Some(running) = &self.running {
+            if running.before_evaluation.is_some() {
+                return Ok(Self::tick_real(&running.committed, output));
+            }
+        }
+        let mut value = 0.0;
+        if output.time_only() && self.pending_reals(&[r], core::slice::from_mut(&mut value))? {
+            return Ok(value);
+        }
+        Ok(Self::tick_real(self.current()?, output))
+    }
+
     /// A Real output as the tracker's last tick computed it.
-    #[inline]
+    #[inline(always)]
     fn tick_real(tracker: &Tracker, output: Output) -> f64 {
         let o = tracker.controller().output();
         match output {
@@ -419,43 +449,69 @@ impl FmiModel for ControllerFmu {
     }
 
     fn get_real(&mut self, r: u32) -> Result<f64, ModelFailure> {
-        // Outputs first: a master reads them every step, parameters and inputs rarely.
-        let Some(output) = Output::decode(r) else {
-            if let Some(value) = self.params.get_real(r) {
-                return Ok(value);
-            }
-            if let Some(i) = input_index(r) {
-                return Ok(self.q[i]);
-            }
-            return Err(fail(format!("no Real with value reference {r}")));
-        };
-        // The usual case once q is set: the tick of this point has run and holds every
-        // output (a master reads them one at a time, every step).
-        if let Some(running) = &self.running {
-            if running.before_evaluation.is_some() {
-                return Ok(Self::tick_real(&running.committed, output));
-            }
-        }
-        if output.time_only() {
-            if let Some(v) = self.pending_real(output)? {
-                return Ok(v);
-            }
-        }
-        Ok(Self::tick_real(self.current()?, output))
+        let mut value = 0.0;
+        self.get_reals(&[r], core::slice::from_mut(&mut value))?;
+        Ok(value)
     }
 
     fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), ModelFailure> {
-        // The usual batch once q is set: outputs of the evaluated tick, read without a call
-        // per value.
+        // The usual batches, each decided once: outputs of the evaluated tick (once q is
+        // set), time-only outputs while the tick is pending (before q is set), or outputs
+        // of which one needs the tick (which holds the time-only ones too, the same bits).
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        let (mut outputs, mut time_only) = (true, true);
+        for r in vrs {
+            match Output::decode(*r) {
+                Some(o) => time_only &= o.time_only(),
+                None => outputs = false,
+            }
+        }
+        if !outputs {
+            for (r, out) in vrs.iter().zip(values.iter_mut()) {
+                *out = self.read_real(*r)?;
+            }
+            return Ok(());
+        }
+        let evaluated = (self.running.as_ref()).is_some_and(|r| r.before_evaluation.is_some());
+        if !evaluated && time_only && self.pending_reals(vrs, values)? {
+            return Ok(());
+        }
+        let tracker = match &self.running {
+            Some(running) if evaluated => &running.committed,
+            _ => self.current()?,
+        };
         for (r, out) in vrs.iter().zip(values.iter_mut()) {
-            let evaluated = self
-                .running
-                .as_ref()
-                .filter(|running| running.before_evaluation.is_some());
-            *out = match (evaluated, Output::decode(*r)) {
-                (Some(running), Some(output)) => Self::tick_real(&running.committed, output),
-                _ => self.get_real(*r)?,
-            };
+            if let Some(o) = Output::decode(*r) {
+                *out = Self::tick_real(tracker, o);
+            }
+        }
+        Ok(())
+    }
+
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), ModelFailure> {
+        // The usual batch, the measured angles: written, and the evaluated tick undone once
+        // if any changed (the same value again keeps it).
+        let mut changed = false;
+        for (r, value) in vrs.iter().zip(values) {
+            match input_index(*r) {
+                Some(i) => {
+                    if self.q[i].to_bits() != value.to_bits() {
+                        self.q[i] = *value;
+                        changed = true;
+                    }
+                }
+                None => {
+                    if std::mem::take(&mut changed) {
+                        self.discard_evaluation()?;
+                    }
+                    self.set_real(*r, *value)?;
+                }
+            }
+        }
+        if changed {
+            self.discard_evaluation()?;
         }
         Ok(())
     }
