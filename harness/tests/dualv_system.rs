@@ -43,17 +43,20 @@ fn shipped_closed_loop_resolves_against_the_project_fmus() {
         .all(|c| c.factor == 1.0 && c.offset == 0.0));
     assert_eq!(system.default_step_size, Some(1e-4));
     assert_eq!(system.default_stop_time, Some(14.5));
-    // The controller declares tau as direct feedthrough of q (tau(t_k) from q(t_k)), the
-    // plant's q depends on no input: the plant must be stepped first.
+    // The controller (component 0) computes tau(t_k) from q(t_k): its description must say
+    // so, and the plant (component 1), whose q depends on no input, must then be stepped
+    // first. The order is written out, not derived from the same dependency query the
+    // ordering uses (issue 15).
     let md = &system.components[0].fmu.model_description;
-    let tau1 = md.variable_position("tau[1]").unwrap();
-    let q1 = md.variable_position("q[1]").unwrap();
-    let expected = if md.output_input_dependencies(tau1).contains(&q1) {
-        vec![1, 0]
-    } else {
-        vec![0, 1]
-    };
-    assert_eq!(gauss_seidel_order(&system).unwrap(), expected);
+    for j in 1..=4 {
+        let tau = md.variable_position(&format!("tau[{j}]")).unwrap();
+        let q = md.variable_position(&format!("q[{j}]")).unwrap();
+        assert!(
+            md.output_input_dependencies(tau).contains(&q),
+            "the controller must declare tau[{j}] directly dependent on q[{j}]"
+        );
+    }
+    assert_eq!(gauss_seidel_order(&system).unwrap(), [1, 0]);
     // No parameter is bound (libcosim aborts on an ssv:Enumeration value, issue 12): the
     // controller runs its default timing. The step is the OSP annotation's.
     assert!(system.components.iter().all(|c| c.start_values.is_empty()));

@@ -1,0 +1,161 @@
+//! The Gauss-Seidel order against orders worked out by hand (issue 15: the Dual-V system's
+//! test derived its expected order from the same dependency query the ordering uses). Each
+//! system is built here from two kinds of component: `G`, a static gain whose input feeds
+//! through to its output, and `L`, a lag whose output depends on no input (the harness's
+//! fixture model descriptions, opened without binaries). Rule: a component whose input feeds
+//! through comes after the component driving that input; otherwise declaration order.
+mod common;
+
+use std::path::Path;
+
+use dualv_harness::order::gauss_seidel_order;
+use dualv_harness::{Error, System};
+
+/// Writes the system's SSD, and the two description-only FMUs it refers to, into `dir`.
+/// `components` are (name, 'G' or 'L'); `connections` are (from component, to component),
+/// always output `y` to input `u`.
+fn write_system(dir: &Path, components: &[(&str, char)], connections: &[(&str, &str)]) -> System {
+    for (file, xml) in [
+        ("LinearGain.fmu", common::gain_xml()),
+        ("LinearLag.fmu", common::lag_xml()),
+    ] {
+        std::fs::create_dir_all(dir.join(file)).unwrap();
+        std::fs::write(dir.join(file).join("modelDescription.xml"), xml).unwrap();
+    }
+    let mut elements = String::new();
+    for (name, kind) in components {
+        let source = match kind {
+            'G' => "LinearGain.fmu",
+            'L' => "LinearLag.fmu",
+            other => panic!("unknown component kind {other}"),
+        };
+        elements += &format!(
+            r#"<ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" source="{source}">
+          <ssd:Connectors>
+            <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
+            <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
+          </ssd:Connectors>
+        </ssd:Component>
+"#
+        );
+    }
+    let mut wiring = String::new();
+    for (from, to) in connections {
+        wiring += &format!(
+            r#"<ssd:Connection startElement="{from}" startConnector="y" endElement="{to}" endConnector="u"/>
+"#
+        );
+    }
+    let ssd = format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="ByHand"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">
+  <ssd:System name="ByHand">
+    <ssd:Elements>
+{elements}    </ssd:Elements>
+    <ssd:Connections>
+{wiring}    </ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+"#
+    );
+    let path = dir.join("by_hand.ssd");
+    std::fs::write(&path, ssd).unwrap();
+    System::open(&path, None).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn order(components: &[(&str, char)], connections: &[(&str, &str)]) -> Result<Vec<usize>, Error> {
+    let dir = tempfile::tempdir().unwrap();
+    gauss_seidel_order(&write_system(dir.path(), components, connections))
+}
+
+#[test]
+fn issue_15_orders_worked_out_by_hand() {
+    // (what, components in declaration order, connections, expected order).
+    type Case<'a> = (
+        &'a str,
+        &'a [(&'a str, char)],
+        &'a [(&'a str, &'a str)],
+        &'a [usize],
+    );
+    let cases: &[Case] = &[
+        (
+            // lag -> g1 -> g2 -> g3 -> lag, declared backwards: each gain waits for its driver.
+            "feedthrough chain declared backwards",
+            &[("g3", 'G'), ("g2", 'G'), ("g1", 'G'), ("lag", 'L')],
+            &[("lag", "g1"), ("g1", "g2"), ("g2", "g3"), ("g3", "lag")],
+            &[3, 2, 1, 0],
+        ),
+        (
+            // Two lags in a loop: no feedthrough, nothing to wait for.
+            "lags only",
+            &[("a", 'L'), ("b", 'L')],
+            &[("a", "b"), ("b", "a")],
+            &[0, 1],
+        ),
+        (
+            // The gain waits for lag_a; lag_b, fed by the gain, does not feed through, so it
+            // keeps its place at the end.
+            "gain between two lags",
+            &[("gain", 'G'), ("lag_a", 'L'), ("lag_b", 'L')],
+            &[("lag_a", "gain"), ("gain", "lag_b"), ("lag_b", "lag_a")],
+            &[1, 0, 2],
+        ),
+        (
+            // One lag drives two gains, declared before it: the lag first, then the gains in
+            // declaration order.
+            "fan-out from a lag",
+            &[("g2", 'G'), ("g1", 'G'), ("lag", 'L')],
+            &[("lag", "g1"), ("lag", "g2"), ("g1", "lag")],
+            &[2, 0, 1],
+        ),
+        (
+            // A loop through a lag is not algebraic: lag, then g1, then g2.
+            "loop broken by a lag",
+            &[("g1", 'G'), ("g2", 'G'), ("lag", 'L')],
+            &[("g1", "g2"), ("g2", "lag"), ("lag", "g1")],
+            &[2, 0, 1],
+        ),
+        (
+            // A gain driving a lag: the lag's input does not feed through, declaration order.
+            "gain into a lag",
+            &[("lag", 'L'), ("gain", 'G')],
+            &[("gain", "lag")],
+            &[0, 1],
+        ),
+    ];
+    for (what, components, connections, expected) in cases {
+        assert_eq!(
+            order(components, connections).unwrap_or_else(|e| panic!("{what}: {e}")),
+            *expected,
+            "{what}"
+        );
+    }
+}
+
+#[test]
+fn issue_15_a_loop_of_gains_is_refused_naming_every_variable_on_it() {
+    let result = order(
+        &[("g1", 'G'), ("g2", 'G'), ("g3", 'G')],
+        &[("g1", "g2"), ("g2", "g3"), ("g3", "g1")],
+    );
+    let Err(error @ Error::AlgebraicLoop { .. }) = result else {
+        panic!("a loop of three gains must be refused, got {result:?}");
+    };
+    let Error::AlgebraicLoop { cycle } = &error else {
+        unreachable!()
+    };
+    let mut on_the_loop = cycle.clone();
+    on_the_loop.sort();
+    assert_eq!(
+        on_the_loop,
+        ["g1.u", "g1.y", "g2.u", "g2.y", "g3.u", "g3.y"],
+        "{cycle:?}"
+    );
+    let message = error.to_string();
+    assert!(
+        message.contains("algebraic loop") && message.contains("g2.u"),
+        "the message must say what is wrong and where: {message}"
+    );
+}
