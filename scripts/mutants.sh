@@ -10,7 +10,11 @@
 #   scripts/mutants.sh model           one group: model, trajectory, control, fmu or harness
 #   scripts/mutants.sh model FILE...   one group, only mutants in these files (globs)
 # Environment: MUTANTS_JOBS (default 1), MUTANTS_OUT (default target/mutants), MUTANTS_ARGS
-# (more cargo-mutants options, e.g. --re 'check_torque' to re-run chosen mutants).
+# (more cargo-mutants options, e.g. --re 'check_torque' to re-run chosen mutants, or
+# --timeout-multiplier 3), MUTANTS_IN_PLACE=1 (mutate this tree's files and build in its
+# target/ instead of a scratch copy: no second dependency build, but run it in a worktree
+# of its own, e.g. `git worktree add --detach ../mutants-run`, as the sources change under
+# it; cargo-mutants then runs one mutant at a time and MUTANTS_JOBS is not used).
 # Each group's results land in $MUTANTS_OUT/<group>/mutants.out (caught.txt, missed.txt,
 # timeout.txt, unviable.txt, outcomes.json). The script exits non-zero if any mutant is
 # missed or times out.
@@ -63,7 +67,12 @@ tests_of() {
 run_group() {
     local group="$1"
     shift
-    local args=(--config mutants.toml --jobs "$jobs" --output "$out_root/$group")
+    local args=(--config mutants.toml --output "$out_root/$group")
+    if [ "${MUTANTS_IN_PLACE:-0}" = 1 ]; then
+        args+=(--in-place)
+    else
+        args+=(--jobs "$jobs")
+    fi
     local p
     for p in $(packages_of "$group"); do args+=(--package "$p"); done
     for p in $(tests_of "$group"); do args+=(--test-package "$p"); done
