@@ -160,3 +160,19 @@ fn saturation_scales_all_joints_alike() {
     assert!(unsaturated.amax() > 1.0);
     assert!(out.internal_sent < 1e-12);
 }
+
+/// cargo-mutants (issue 15): `Controller::model` returning `Model::default()` survived,
+/// since every test builds the controller on the default Dual-V. The controller FMU takes
+/// the desired joint angles from this model, so a mechanism loaded from a parameter file
+/// must be the one it returns.
+#[test]
+fn issue_15_the_controller_keeps_the_model_it_was_built_with() {
+    let mut model = Model::dual_v();
+    model.plate.mass *= 1.5;
+    model.chains[1].crank.length += 0.01;
+    let config = ControllerConfig::for_model(&model).unwrap();
+    let c = Controller::new(model.clone(), config).unwrap();
+    assert_eq!(c.model(), &model);
+    assert_ne!(c.model(), &Model::dual_v());
+    assert_eq!(c.config(), &config);
+}

@@ -4,7 +4,8 @@
 //! change nothing.
 
 use dualv_control::{
-    Controller, ControllerConfig, Fault, SnapshotError, Status, TickOutput, Tracker, TrackerState,
+    Controller, ControllerConfig, ControllerState, Fault, Reference, SnapshotError, Status,
+    TickOutput, Tracker, TrackerState,
 };
 use dualv_model::simulation::{rk4_step, PlantState};
 use dualv_model::{Data, Joints, Model};
@@ -191,4 +192,24 @@ fn corrupt_bytes_are_refused_and_leave_the_tracker_unchanged() {
     );
     assert_eq!(other.snapshot(), untouched);
     assert_eq!(tracker.snapshot(), before);
+}
+
+/// cargo-mutants (issue 15): the encoded sizes were only checked through a round trip,
+/// which zero-pads a buffer sized too large, so a wrong size of the fault record (72 bytes
+/// for 45) survived. The declared sizes are those the encoders write.
+#[test]
+fn issue_15_declared_snapshot_sizes_are_the_bytes_written() {
+    use dualv_codec::{Buffer, FixedBuffer, Writer};
+    let model = Model::dual_v();
+    let mut c =
+        Controller::new(model.clone(), ControllerConfig::for_model(&model).unwrap()).unwrap();
+    let home = model.home_pose();
+    let q = dualv_model::inverse_kinematics(&model, &home).unwrap();
+    c.start(&q, &Reference::at_rest(home)).unwrap();
+    let state = c.snapshot();
+    // Room for more than the declared size: a larger encoding would show.
+    let mut w = Writer::with_buffer(FixedBuffer::<1024>::new());
+    state.encode(&mut w);
+    assert_eq!(w.into_buffer().written().len(), ControllerState::ENCODED);
+    assert_eq!(state.to_bytes().len(), ControllerState::SIZE);
 }
