@@ -39,6 +39,14 @@ fn largest_distance(q_d: &Joints, q: &Joints) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Equal to rounding: the same sums in another order.
+fn assert_close(actual: &Joints, expected: &Joints, what: &str) {
+    assert!(
+        (actual - expected).norm() < 1e-12,
+        "{what}: {actual:?} vs {expected:?}"
+    );
+}
+
 /// Without projection or saturation the torque is feedback + feedforward, both non-zero.
 #[test]
 fn issue_15_torque_is_feedback_plus_feedforward() {
@@ -64,12 +72,7 @@ fn issue_15_torque_is_feedback_plus_feedforward() {
         "{out:?}"
     );
     assert_eq!(out.saturation_scale, 1.0);
-    let sum = out.feedback + out.feedforward;
-    assert!(
-        (out.torque - sum).norm() < 1e-12,
-        "{:?} vs {sum:?}",
-        out.torque
-    );
+    assert_close(&out.torque, &(out.feedback + out.feedforward), "torque");
 }
 
 /// `Paper` feeds tau_1 + tau_2 + tau_3 forward and `PaperNoTau3` leaves tau_3 out.
@@ -94,11 +97,7 @@ fn issue_15_paper_feedforward_follows_the_fidelity_option() {
         let q = inverse_kinematics(&model, &reference.pose).unwrap();
         let mut c = started(&model, config, &q, &reference);
         let out = c.tick(&q, &reference).unwrap();
-        assert!(
-            (out.feedforward - expected).norm() < 1e-12,
-            "{option:?}: {:?} vs {expected:?}",
-            out.feedforward
-        );
+        assert_close(&out.feedforward, &expected, &format!("{option:?}"));
     }
 }
 
