@@ -213,3 +213,30 @@ fn issue_15_declared_snapshot_sizes_are_the_bytes_written() {
     assert_eq!(w.into_buffer().written().len(), ControllerState::ENCODED);
     assert_eq!(state.to_bytes().len(), ControllerState::SIZE);
 }
+
+/// cargo-mutants (issue 15): `TrackerState::validate` as `Ok(())`, and a fault's chain
+/// index left unchecked, survived. A state with a non-finite pose or a chain index out of
+/// 0..4 is refused.
+#[test]
+fn issue_15_invalid_snapshots_are_refused_by_validate() {
+    let (_, tracker, _) = setup();
+    let good = tracker.snapshot();
+    assert!(good.validate().is_ok());
+    let mut nan = good;
+    nan.controller.last_pose.x = f64::NAN;
+    assert!(
+        matches!(nan.validate(), Err(SnapshotError::NonFinite { .. })),
+        "{:?}",
+        nan.validate()
+    );
+    let mut bad_chain = good;
+    bad_chain.controller.status =
+        Status::Faulted(Fault::Reference(dualv_model::Error::WrongWorkingMode {
+            chain: 4,
+        }));
+    assert!(
+        matches!(bad_chain.validate(), Err(SnapshotError::OutOfRange { .. })),
+        "{:?}",
+        bad_chain.validate()
+    );
+}
