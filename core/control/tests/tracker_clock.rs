@@ -46,6 +46,7 @@ fn issue_15_finished_once_the_tick_time_has_passed_the_programs_end() {
         1,
         2,
         1000,
+        last / 2,
         last - 2,
         last - 1,
         last,
