@@ -27,6 +27,16 @@
 # - core/control/src/velocity_filter.rs, update: `v.abs() < RATE_FLOOR` -> `<=`. Differs
 #   only for |v| == 1e-200 exactly, which either way is set to or left at a value that is
 #   zero for any purpose (the floor's point is to avoid subnormals, 1e-200 is not one).
+# - core/control/src/tracker.rs, Tracker::tick and Tracker::upcoming: the six mutants of the
+#   guards `tick == self.next_tick` and `t == tick` (to true, to false, == to !=). The
+#   cached upcoming sample, when present, always belongs to the next tick (upcoming() stores
+#   it under next_tick, tick() takes it before advancing, start() and restore() clear it),
+#   and Program::sample is a pure function of t, so sampling again gives the same bits: the
+#   guards only spare a second evaluation of the program, a cost, not a behaviour.
+# - core/trajectory/src/feasibility.rs, state_is_constant -> false: it only lets assess()
+#   evaluate a rest, or a move whose ends are equal, once instead of at every sample; the
+#   samples of such a segment are all the same state, so the report is the same (the
+#   shortcut's equality with plain sampling is what tests/feasibility_shortcuts.rs checks).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -141,3 +141,22 @@ proptest::proptest! {
         }
     }
 }
+
+/// cargo-mutants (issue 15): `Report::is_feasible` returning true survived, as no test asked
+/// an infeasible report. With a torque limit below the reference program's peak it is not
+/// feasible; with the model's limits it is.
+#[test]
+fn issue_15_is_feasible_says_whether_a_limit_is_broken() {
+    let model = Model::dual_v();
+    let p = Program::reference(Timing::PROPOSED).unwrap();
+    let limits = Limits::for_model(&model);
+    let report = feasibility::assess(&p, &model, &limits);
+    assert!(report.is_feasible() && report.violations.is_empty());
+    let tight = Limits {
+        torque: 0.1,
+        ..limits
+    };
+    let report = feasibility::assess(&p, &model, &tight);
+    assert!(!report.violations.is_empty(), "0.1 N m must be too little");
+    assert!(!report.is_feasible());
+}
