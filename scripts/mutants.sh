@@ -10,7 +10,11 @@
 #   scripts/mutants.sh model           one group: model, trajectory, control, fmu or harness
 #   scripts/mutants.sh model FILE...   one group, only mutants in these files (globs)
 # Environment: MUTANTS_JOBS (default 1), MUTANTS_OUT (default target/mutants), MUTANTS_ARGS
-# (more cargo-mutants options, e.g. --re 'check_torque' to re-run chosen mutants).
+# (more cargo-mutants options, e.g. --re 'check_torque' to re-run chosen mutants, or
+# --timeout-multiplier 3), MUTANTS_IN_PLACE=1 (mutate this tree's files and build in its
+# target/ instead of a scratch copy: no second dependency build, but run it in a worktree
+# of its own, e.g. `git worktree add --detach ../mutants-run`, as the sources change under
+# it; cargo-mutants then runs one mutant at a time and MUTANTS_JOBS is not used).
 # Each group's results land in $MUTANTS_OUT/<group>/mutants.out (caught.txt, missed.txt,
 # timeout.txt, unviable.txt, outcomes.json). The script exits non-zero if any mutant is
 # missed or times out.
@@ -23,6 +27,16 @@
 # - core/control/src/velocity_filter.rs, update: `v.abs() < RATE_FLOOR` -> `<=`. Differs
 #   only for |v| == 1e-200 exactly, which either way is set to or left at a value that is
 #   zero for any purpose (the floor's point is to avoid subnormals, 1e-200 is not one).
+# - core/control/src/tracker.rs, Tracker::tick and Tracker::upcoming: the six mutants of the
+#   guards `tick == self.next_tick` and `t == tick` (to true, to false, == to !=). The
+#   cached upcoming sample, when present, always belongs to the next tick (upcoming() stores
+#   it under next_tick, tick() takes it before advancing, start() and restore() clear it),
+#   and Program::sample is a pure function of t, so sampling again gives the same bits: the
+#   guards only spare a second evaluation of the program, a cost, not a behaviour.
+# - core/trajectory/src/feasibility.rs, state_is_constant -> false: it only lets assess()
+#   evaluate a rest, or a move whose ends are equal, once instead of at every sample; the
+#   samples of such a segment are all the same state, so the report is the same (the
+#   shortcut's equality with plain sampling is what tests/feasibility_shortcuts.rs checks).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -63,7 +77,12 @@ tests_of() {
 run_group() {
     local group="$1"
     shift
-    local args=(--config mutants.toml --jobs "$jobs" --output "$out_root/$group")
+    local args=(--config mutants.toml --output "$out_root/$group")
+    if [ "${MUTANTS_IN_PLACE:-0}" = 1 ]; then
+        args+=(--in-place)
+    else
+        args+=(--jobs "$jobs")
+    fi
     local p
     for p in $(packages_of "$group"); do args+=(--package "$p"); done
     for p in $(tests_of "$group"); do args+=(--test-package "$p"); done
