@@ -23,7 +23,7 @@ const SDO_REQUEST: [u8; 2] = [0x00, 0x20];
 const SDO_RESPONSE: [u8; 2] = [0x00, 0x30];
 
 fn server(mailbox: usize) -> CoeServer {
-    CoeServer::new(Dictionary::new(IDENTITY), mailbox)
+    CoeServer::new(Dictionary::new(IDENTITY).without_pdo_assignment(), mailbox)
 }
 
 /// A CoE mailbox as a MainDevice writes it: length, address 0, channel and priority 0,
@@ -439,7 +439,8 @@ mod through_ethercrab {
     use ethercrab::{MainDevice, SubDeviceGroup, SubIndex};
 
     fn line(drive: DriveDescription) -> Line {
-        let server = CoeServer::of(&drive);
+        let dictionary = Dictionary::of(&drive).without_pdo_assignment();
+        let server = CoeServer::new(dictionary, usize::from(drive.mailbox_in.size));
         Line::of(vec![Esc::drive(drive, Box::new(server), 0)])
     }
 

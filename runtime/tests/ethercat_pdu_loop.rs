@@ -262,11 +262,16 @@ fn dc_aligns_the_system_times_activates_sync0_and_tx_rx_dc_waits_for_the_next_pu
 
 /// CoE drives (the CoE server over each drive's dictionary) in their factory state.
 fn coe_drives(n: u32) -> Line {
+    coe_drives_of(n, |dictionary| dictionary)
+}
+
+/// CoE drives, each dictionary from the factory's through `prepare`.
+fn coe_drives_of(n: u32, prepare: fn(Dictionary) -> Dictionary) -> Line {
     Line::of(
         (0..n)
             .map(|i| {
                 let d = DriveDescription::cia402(identity(i), &format!("Servo q{}", i + 1));
-                let server = CoeServer::new(Dictionary::new(d.identity), 128);
+                let server = CoeServer::new(prepare(Dictionary::new(d.identity)), 128);
                 Esc::drive(d, Box::new(server), 0)
             })
             .collect(),
@@ -321,6 +326,25 @@ fn with_coe_ethercrab_sizes_the_process_data_from_the_pdo_assignment_it_reads_by
         let response = block_on(group.tx_rx(maindevice)).expect("tx_rx");
         assert_eq!(response.working_counter, 12);
         assert!((0..4).all(|i| line.lock().unwrap().output_writes(i) == 1));
+    });
+}
+
+/// Factory drives ship with the default assignment (0x1C12:01 = 0x1600, 0x1C13:01 =
+/// 0x1A00) as real drives do: ethercrab, which sizes the process data only from the
+/// assignment it reads by SDO, reaches OP on them without a single download.
+#[test]
+fn ethercrab_reaches_op_on_factory_drives_from_their_default_assignment() {
+    with_line(coe_drives(4), |maindevice, line| {
+        let group =
+            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
+        let group = block_on(group.into_op(maindevice)).expect("OP");
+        for subdevice in group.iter(maindevice) {
+            assert_eq!(subdevice.inputs_raw().len(), 14);
+            assert_eq!(subdevice.outputs_raw().len(), 5);
+        }
+        let response = block_on(group.tx_rx(maindevice)).expect("tx_rx");
+        assert_eq!(response.working_counter, 12);
+        assert!((0..4).all(|i| line.lock().unwrap().al_state(i) == AlState::Op));
     });
 }
 
@@ -383,20 +407,23 @@ fn a_shorter_mapping_needs_the_drive_told_its_pdo_sizes_or_safe_op_is_refused_wi
 
 #[test]
 fn safe_op_is_refused_with_0x001d_when_the_pdo_assignment_is_empty() {
-    // Factory drives: nothing assigned, so ethercrab configures SM2 with 0 bytes and the
-    // drive (expecting its 5-byte RxPDO) refuses SAFE-OP.
-    with_line(coe_drives(1), |maindevice, line| {
-        let group =
-            block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
-        let refused = block_on(group.into_safe_op(maindevice));
-        assert!(refused.is_err());
-        let line = line.lock().unwrap();
-        assert_eq!(line.al_state(0), AlState::PreOp);
-        assert_eq!(
-            line.escs[0].al_error(),
-            Some(AlStatusCode::InvalidOutputConfiguration)
-        );
-    });
+    // A drive whose assignment was cleared: nothing assigned, so ethercrab configures SM2
+    // with 0 bytes and the drive (expecting its 5-byte RxPDO) refuses SAFE-OP.
+    with_line(
+        coe_drives_of(1, Dictionary::without_pdo_assignment),
+        |maindevice, line| {
+            let group = block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0))
+                .expect("init");
+            let refused = block_on(group.into_safe_op(maindevice));
+            assert!(refused.is_err());
+            let line = line.lock().unwrap();
+            assert_eq!(line.al_state(0), AlState::PreOp);
+            assert_eq!(
+                line.escs[0].al_error(),
+                Some(AlStatusCode::InvalidOutputConfiguration)
+            );
+        },
+    );
 }
 
 #[test]

@@ -82,10 +82,10 @@ fn run_pysoem(namespace: &Namespace, python: &PathBuf, outputs: &[Vec<u8>]) -> V
     report
 }
 
-/// Factory drives assign no PDO by CoE: SOEM then takes the process data sizes from the
-/// SII's PDO categories.
+/// Drives that assign no PDO by CoE (their assignment cleared): SOEM then takes the
+/// process data sizes from the SII's PDO categories.
 #[test]
-fn pysoem_reaches_op_on_factory_drives_over_veth_with_the_sii_mapping() {
+fn pysoem_reaches_op_on_unassigned_drives_over_veth_with_the_sii_mapping() {
     pysoem_reaches_op_and_exchanges_process_data(drive_line(DRIVES));
 }
 

@@ -184,7 +184,7 @@ fn ethercrab_takes_the_emulated_drives_to_op_over_veth_and_exchanges_process_dat
             assert_eq!(subdevice.name(), d.name);
         }
         // The runtime's PRE-OP SDOs (PDO assignment and mapping, mode, torque limit), by
-        // CoE through the raw socket: the factory drives have no PDO assigned.
+        // CoE through the raw socket: the drives have no PDO assigned.
         let plan = startup_plan(&descriptions);
         for (subdevice, drive_plan) in group.iter(maindevice).zip(&plan.drives) {
             block_on(crab::download(&subdevice, drive_plan)).expect("PRE-OP SDOs over veth");

@@ -8,6 +8,7 @@
 
 use std::collections::BTreeMap;
 
+use dualv_runtime::ethercat::objects::default_mapping;
 use dualv_runtime::ethercat::startup::{Identity, SdoValue, SdoWrite};
 use dualv_runtime::ethercat::{Direction, MappedObject};
 
@@ -138,6 +139,14 @@ struct List {
 }
 
 impl List {
+    /// A list holding `entries`.
+    fn of(entries: &[u32]) -> List {
+        let mut list = List::default();
+        list.entries[..entries.len()].copy_from_slice(entries);
+        list.count = entries.len() as u8;
+        list
+    }
+
     fn live(&self) -> &[u32] {
         &self.entries[..usize::from(self.count)]
     }
@@ -185,13 +194,27 @@ impl List {
 }
 
 impl Dictionary {
-    /// A drive in its factory state: nothing mapped or assigned, mode 0.
+    /// A drive in its factory state, mode 0, with the default PDO assignment as real
+    /// drives ship: 0x1C12:01 = 0x1600 and 0x1C13:01 = 0x1A00, holding the default mapping
+    /// (the runtime's, as the SII's PDO categories describe it), so a MainDevice that only
+    /// reads the assignment reaches OP; the other mapping objects are empty.
     pub fn new(identity: Identity) -> Dictionary {
         let mut mappings = BTreeMap::new();
         for index in (0x1600..=0x1603).chain(0x1A00..=0x1A03) {
             mappings.insert(index, List::default());
         }
-        let assignments = BTreeMap::from([(0x1C12, List::default()), (0x1C13, List::default())]);
+        let mut assignments = BTreeMap::new();
+        for (assignment, mapping, direction) in [
+            (0x1C12, 0x1600, Direction::Rx),
+            (0x1C13, 0x1A00, Direction::Tx),
+        ] {
+            let entries: Vec<u32> = default_mapping(direction)
+                .iter()
+                .map(|o| o.mapping_value())
+                .collect();
+            mappings.insert(mapping, List::of(&entries));
+            assignments.insert(assignment, List::of(&[u32::from(mapping)]));
+        }
         Dictionary {
             identity,
             mappings,
@@ -215,6 +238,20 @@ impl Dictionary {
             serial: drive.serial,
             ..Dictionary::new(drive.identity)
         }
+    }
+
+    /// This dictionary with no PDO assigned and no mapping object holding entries (every
+    /// count 0), as the start-up plan's first downloads leave a drive: for tests that write
+    /// the assignment or mapping by hand from an empty one.
+    pub fn without_pdo_assignment(mut self) -> Dictionary {
+        for list in self
+            .assignments
+            .values_mut()
+            .chain(self.mappings.values_mut())
+        {
+            list.count = 0;
+        }
+        self
     }
 
     /// One SDO upload: the entry's value as it goes on the wire (little-endian, the size of

@@ -29,13 +29,13 @@ pub fn drive(description: &DriveDescription, dictionary: Dictionary) -> Esc {
     Esc::drive(description.clone(), Box::new(coe), 0)
 }
 
-/// Factory drives (no PDO assigned in 0x1C12/0x1C13) at positions `0..n` and their
-/// descriptions.
+/// Drives with no PDO assigned in 0x1C12/0x1C13 (their factory assignment cleared) at
+/// positions `0..n` and their descriptions: a MainDevice takes the sizes from the SII.
 pub fn drive_line(n: usize) -> (Line, Vec<DriveDescription>) {
     let descriptions: Vec<DriveDescription> = (0..n).map(description).collect();
     let escs = descriptions
         .iter()
-        .map(|d| drive(d, Dictionary::new(d.identity)))
+        .map(|d| drive(d, Dictionary::new(d.identity).without_pdo_assignment()))
         .collect();
     (Line::of(escs), descriptions)
 }
