@@ -55,18 +55,29 @@ const DUAL_V: &str = include_str!("../../config/dual-v.toml");
 /// The Dual-V at [`CYCLE_US`] on the `ethercat` backend, `extra` TOML before the
 /// `[ethercat]` section, `drive_tables[j]` added to joint j's `[[ethercat.drive]]` table.
 pub fn bus_config(extra: &str, drive_tables: [&str; 4]) -> Config {
+    let text = bus_config_text(CYCLE_US, "emulated", extra, drive_tables);
+    Config::from_toml_str(&text, Path::new(".")).expect("a valid config")
+}
+
+/// The text of [`bus_config`] at `cycle_us` on `interface`: what a config file holds.
+pub fn bus_config_text(
+    cycle_us: f64,
+    interface: &str,
+    extra: &str,
+    drive_tables: [&str; 4],
+) -> String {
     let mut text = DUAL_V
         .replace("backend = \"sim\"", "backend = \"ethercat\"")
-        .replace("period_us = 100.0", &format!("period_us = {CYCLE_US:.1}"));
+        .replace("period_us = 100.0", &format!("period_us = {cycle_us:.1}"));
     text += extra;
-    text += "\n[ethercat]\ninterface = \"emulated\"\n";
+    text += &format!("\n[ethercat]\ninterface = \"{interface}\"\n");
     for (position, table) in drive_tables.iter().enumerate() {
         text += &format!(
             "[[ethercat.drive]]\nposition = {position}\nvendor_id = {}\nproduct_code = {}\n{table}\n",
             IDENTITY.vendor_id, IDENTITY.product_code,
         );
     }
-    Config::from_toml_str(&text, Path::new(".")).expect("a valid config")
+    text
 }
 
 /// One emulated drive per identity, position 0 first: CoE over a factory dictionary,

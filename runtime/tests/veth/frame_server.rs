@@ -1,7 +1,9 @@
 //! Serves the emulated ESC line on the namespace's `LINE_END`: every EtherCAT frame that
 //! arrives passes the line (`Line::process`) and goes back, as a real line sends it back
 //! through the last SubDevice's loop. Runs on its own thread, which enters the namespace;
-//! the line stays reachable from the test between frames.
+//! the line stays reachable from the test between frames. An application behind the ESCs
+//! (the emulated drives and their plant) may run after each frame, once its answer is on
+//! its way: what it presents is read by the next frame, as on a real drive.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{mpsc, Arc, Mutex, MutexGuard};
@@ -17,6 +19,10 @@ const POLL: Duration = Duration::from_millis(20);
 /// Larger than any Ethernet frame (1514 bytes without FCS).
 const BUFFER: usize = 2048;
 
+/// What runs behind the line after each answered frame (the drives' cycle); an error
+/// stops the server, and the test sees it in [`FrameServer::finish`].
+pub type AfterFrame = Box<dyn FnMut(&mut Line) -> Result<(), String> + Send>;
+
 /// The running server; stopped when dropped.
 pub struct FrameServer {
     line: Arc<Mutex<Line>>,
@@ -28,6 +34,15 @@ pub struct FrameServer {
 impl FrameServer {
     /// Starts serving `line` in `namespace`; returns once the socket is open.
     pub fn start(namespace: &Namespace, line: Line) -> Result<FrameServer, String> {
+        FrameServer::start_with(namespace, line, Box::new(|_| Ok(())))
+    }
+
+    /// [`FrameServer::start`] with `after_frame` run behind the line after each answer.
+    pub fn start_with(
+        namespace: &Namespace,
+        line: Line,
+        mut after_frame: AfterFrame,
+    ) -> Result<FrameServer, String> {
         let line = Arc::new(Mutex::new(line));
         let served = Arc::new(AtomicU64::new(0));
         let stop = Arc::new(AtomicBool::new(false));
@@ -42,7 +57,7 @@ impl FrameServer {
                     .map_err(|e| format!("AF_PACKET socket on {LINE_END}: {e}"))?;
                 // The test waits for this before its MainDevice sends the first frame.
                 let _ = ready_tx.send(());
-                serve(&socket, &line, &served, &stop)
+                serve(&socket, &line, &served, &stop, &mut after_frame)
             })
         };
         let mut server = FrameServer {
@@ -97,6 +112,7 @@ fn serve(
     line: &Mutex<Line>,
     served: &AtomicU64,
     stop: &AtomicBool,
+    after_frame: &mut AfterFrame,
 ) -> Result<(), String> {
     let mut buffer = vec![0; BUFFER];
     let started = Instant::now();
@@ -114,14 +130,14 @@ fn serve(
         let behind = elapsed.saturating_sub(line.now());
         line.advance(behind);
         // A frame the line cannot parse is lost, as on a real bus.
-        let reply = line.process(&buffer[..n]);
-        drop(line);
-        if let Ok(reply) = reply {
-            socket
-                .send(&reply)
-                .map_err(|e| format!("sending on {LINE_END}: {e}"))?;
-            served.fetch_add(1, Ordering::Relaxed);
-        }
+        let Ok(reply) = line.process(&buffer[..n]) else {
+            continue;
+        };
+        socket
+            .send(&reply)
+            .map_err(|e| format!("sending on {LINE_END}: {e}"))?;
+        served.fetch_add(1, Ordering::Relaxed);
+        after_frame(&mut line)?;
     }
     Ok(())
 }

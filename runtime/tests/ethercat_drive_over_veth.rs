@@ -1,0 +1,248 @@
+//! The product's own path end to end (feature `ethercat`): the `dualv-drive` binary, run
+//! as a commissioning engineer runs it (`dualv-drive run --config FILE --program FILE`,
+//! `backend = "ethercat"`), inside a network namespace the test makes (`ip netns exec`),
+//! its frames going out through ethercrab's raw socket on one end of a veth pair; on the
+//! other end the emulated line of four CiA 402 drives with the exact plant behind it
+//! (`emulator/drives.rs`, run after each frame by the frame server). The program runs in
+//! closed loop on the real clock to `program_complete`. Skipped with the reason where
+//! namespaces cannot be made (not root), failed instead under `DUALV_REQUIRE_INTEROP`.
+#![cfg(feature = "ethercat")]
+
+mod common;
+mod emulator;
+mod veth;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use dualv_runtime::config::Config;
+use dualv_runtime::cycle::{Phase, Record};
+use emulator::drives::EmulatedDrives;
+use emulator::esc::AlState;
+use emulator::rig::{bus_config_text, line_of, IDENTITY};
+use veth::frame_server::FrameServer;
+use veth::namespace::{Namespace, Unavailable, MAINDEVICE_END};
+
+/// The bus (and controller) cycle [us]. 1 ms rather than 250 us: the backend gives an
+/// exchange half the bus cycle before the cycle counts as stale, and over veth on the
+/// shared 2-core development VM an answer took up to 72 us (max of 830 frames, median
+/// 4.5 us, README "Commissioning on a real bus") with the emulator answering from an
+/// ordinary thread of this test while other builds load the cores. 500 us leaves that
+/// tail a margin of 7 x; 125 us (at 250 us) would leave under 2 x, and a stale cycle here
+/// would be the test machine's scheduling, not the product's path. The controller is
+/// stable at 1 kHz with the model's 20 Hz gains and 400 Hz velocity filter (below 500 Hz).
+const CYCLE_US: f64 = 1000.0;
+
+/// The same shared VM wakes a cycle up to several ms late (README "Measured timing", max
+/// 6.5 ms at SCHED_FIFO 80): the default hard limit (1 ms) would stop the run for the
+/// OS's latency, which this test does not measure. A late cycle only runs later: the
+/// drives behind the line move one period per exchange, not per wall-clock period, so
+/// the tracking does not depend on it.
+const HARD_LIMIT: (&str, &str) = ("hard_limit_us = 1000.0", "hard_limit_us = 100000.0");
+
+/// A folder of its own for the config, the program and the run's files; removed on drop.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new() -> Scratch {
+        let path = std::env::temp_dir().join(format!("dualv-ecat-e2e-{}", std::process::id()));
+        std::fs::create_dir_all(&path).expect("a scratch folder");
+        Scratch(path)
+    }
+
+    fn file(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// The columns of the run's CSV log by header name, every value parsed back exactly (the
+/// log writes the shortest round-trip form).
+fn csv_columns(path: &Path) -> HashMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(path).expect("the run's CSV log");
+    let mut lines = text.lines();
+    let names: Vec<String> = lines
+        .next()
+        .expect("a header")
+        .split(',')
+        .map(|n| n.trim_matches('"').to_owned())
+        .collect();
+    let mut columns: HashMap<String, Vec<f64>> =
+        names.iter().map(|n| (n.clone(), Vec::new())).collect();
+    for line in lines {
+        for (name, value) in names.iter().zip(line.split(',')) {
+            let value = value.parse().unwrap_or(f64::NAN);
+            columns.get_mut(name).expect("a named column").push(value);
+        }
+    }
+    columns
+}
+
+/// `N` in the bus report's "..., N {what}, ..." (`EthercatBus::describe_health`).
+fn bus_count(report: &str, what: &str) -> u64 {
+    let before = report
+        .split(what)
+        .next()
+        .filter(|b| b.len() < report.len())
+        .unwrap_or_else(|| panic!("no {what:?} in the bus report {report:?}"));
+    before
+        .trim_end()
+        .rsplit(' ')
+        .next()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no count before {what:?} in {report:?}"))
+}
+
+/// The running cycles' `column` (phase 1) of the bus run's log.
+fn running(columns: &HashMap<String, Vec<f64>>, column: &str) -> Vec<f64> {
+    let phase = &columns["phase"];
+    columns[column]
+        .iter()
+        .zip(phase)
+        .filter(|(_, p)| **p == 1.0)
+        .map(|(v, _)| *v)
+        .collect()
+}
+
+/// The running records' value by the log's column name.
+fn record_value(record: &Record, column: &str) -> f64 {
+    let digit = |prefix: &str| {
+        column
+            .strip_prefix(prefix)
+            .and_then(|d| d.parse::<usize>().ok())
+    };
+    match column {
+        "time" => record.time,
+        "x_est" => record.estimate[0],
+        "y_est" => record.estimate[1],
+        "theta_est" => record.estimate[2],
+        _ if column.starts_with("tau") => record.tau[digit("tau").expect("tauN") - 1],
+        _ => record.q[digit("q").expect("qN") - 1],
+    }
+}
+
+#[test]
+fn dualv_drive_runs_a_program_to_its_end_over_a_veth_pair() {
+    let namespace = match Namespace::create() {
+        Ok(namespace) => namespace,
+        Err(Unavailable(reason)) => return veth::skip(&reason),
+    };
+    let scratch = Scratch::new();
+    let text = bus_config_text(CYCLE_US, MAINDEVICE_END, "", [""; 4]);
+    assert!(
+        text.contains(HARD_LIMIT.0),
+        "the Dual-V config's hard limit moved"
+    );
+    let text = text.replace(HARD_LIMIT.0, HARD_LIMIT.1);
+    let (config_file, program_file) = (scratch.file("drive.toml"), scratch.file("short.toml"));
+    std::fs::write(&config_file, &text).unwrap();
+    std::fs::write(&program_file, common::SHORT_PROGRAM).unwrap();
+    let config = Config::from_toml_str(&text, &scratch.0).expect("a valid config");
+    let program = common::short_program(&config);
+
+    let mut drives = EmulatedDrives::new(&config, program.start_pose());
+    let mut line = line_of(&[IDENTITY; 4]);
+    drives.present(&mut line);
+    let server = FrameServer::start_with(
+        &namespace,
+        line,
+        Box::new(move |line| {
+            drives
+                .after_frame(line)
+                .map_err(|fault| format!("the emulated drives: {fault:?}"))
+        }),
+    )
+    .expect("the line served on the veth pair");
+
+    let out = Command::new("ip")
+        .args(["netns", "exec", namespace.name()])
+        .arg(env!("CARGO_BIN_EXE_dualv-drive"))
+        .arg("run")
+        .arg("--config")
+        .arg(&config_file)
+        .arg("--program")
+        .arg(&program_file)
+        .output()
+        .expect("dualv-drive runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    println!("dualv-drive said:\n{stdout}{stderr}");
+    let served = server.served();
+    let states: Vec<AlState> = (0..4).map(|p| server.line().al_state(p)).collect();
+    server
+        .finish()
+        .expect("the frame server and the drives ran to the end");
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scratch.file("run-stats.json")).unwrap())
+            .expect("the statistics file");
+    let bus = stats["bus"].as_str().expect("the bus report");
+    assert_eq!(
+        stats["stop"], "program_complete",
+        "{}; {bus}; {served} frames served",
+        stats["stop_reason"]
+    );
+    assert!(
+        out.status.success(),
+        "dualv-drive exited with {}",
+        out.status
+    );
+    // The product released the bus when it ended: every drive back in INIT.
+    assert_eq!(states, [AlState::Init; 4]);
+    // Every cycle's exchange answered in time with the plan's working counter (12): on
+    // this path nothing loses a frame but the machine's scheduling, see CYCLE_US.
+    let exchanges = bus_count(bus, "exchanges");
+    assert_eq!(bus_count(bus, "unanswered"), 0, "{bus}");
+    assert_eq!(bus_count(bus, "with a wrong working counter"), 0, "{bus}");
+    assert!(bus.contains("SYNC0 to frame"), "DC exchanges: {bus}");
+    // One exchange per cycle, then those of the disable after the stop.
+    assert!(exchanges >= stats["cycles"].as_u64().unwrap(), "{bus}");
+    // The start-up's frames and the cycles' LRWs all went over the veth pair.
+    assert!(
+        served > exchanges,
+        "{served} frames served, {exchanges} exchanges"
+    );
+
+    // With every exchange fresh the drives moved one period per cycle, in lock-step with
+    // the cycle: the run is the `sim` backend's with the same quantisation and one-cycle
+    // delay, bit for bit, so it tracks within that backend's bound (tests/closed_loop.rs).
+    let log = csv_columns(&scratch.file("run.csv"));
+    let sim = common::run_sim(&config, program);
+    assert_eq!(sim.outcome.stop.kind(), "program_complete");
+    let on_sim: Vec<&Record> = sim
+        .records
+        .iter()
+        .filter(|r| r.phase == Phase::Running)
+        .collect();
+    let columns = [
+        "time",
+        "x_est",
+        "y_est",
+        "theta_est",
+        "q1",
+        "q2",
+        "q3",
+        "q4",
+        "tau1",
+        "tau2",
+        "tau3",
+        "tau4",
+    ];
+    for column in columns {
+        let over_veth = running(&log, column);
+        assert_eq!(over_veth.len(), on_sim.len(), "running cycles");
+        for (k, (bus, sim)) in over_veth.iter().zip(&on_sim).enumerate() {
+            let sim = record_value(sim, column);
+            assert_eq!(*bus, sim, "{column} at running cycle {k}");
+        }
+    }
+    println!(
+        "{} running cycles bit for bit as the sim backend's; {served} frames served; {bus}",
+        on_sim.len()
+    );
+}
