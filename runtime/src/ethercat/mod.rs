@@ -21,6 +21,8 @@ pub mod group;
 pub mod layout;
 pub mod objects;
 #[cfg(feature = "ethercat")]
+pub mod packet_socket;
+#[cfg(feature = "ethercat")]
 pub mod start;
 pub mod startup;
 pub mod timing;

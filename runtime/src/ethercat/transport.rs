@@ -4,49 +4,94 @@
 //! transport is ethercrab's raw-socket TX/RX task; a test serves the frames in-process
 //! with an emulated line instead, through the same seam.
 
+use std::sync::Arc;
+use std::task::{Wake, Waker};
 use std::thread::JoinHandle;
 
 use ethercrab::{PduRx, PduTx};
 
-use super::block_on::Executor;
+use super::packet_socket::{Event, PacketSocket};
 
 /// Starts serving the PDU loop's frames; the thread ends when the PDU loop asks it to.
 pub type Transport =
     Box<dyn FnOnce(PduTx<'static>, PduRx<'static>) -> Result<JoinHandle<()>, String> + Send>;
 
-/// ethercrab's TX/RX task on a raw socket (AF_PACKET) bound to `interface`, on its own
-/// thread. Opening the socket needs CAP_NET_RAW.
+/// Largest Ethernet frame the bus carries (1514 bytes without FCS), with room.
+const FRAME_BUFFER: usize = 2048;
+
+/// Longest wait between two looks at the PDU loop when nothing wakes the thread [ms].
+const LONGEST_WAIT_MS: i32 = 10;
+
+/// The PDU loop's frames on a raw socket (AF_PACKET) bound to `interface`, on a thread of
+/// its own. Opening the socket needs CAP_NET_RAW.
+///
+/// Not ethercrab's own `tx_rx_task`: that task ends at the first frame its PDU loop does
+/// not expect, which is what an answer is that comes after the cycle gave the exchange up
+/// (half the bus cycle) and released its frame; every later exchange then goes unsent and
+/// the run stops stale (`tests/ethercat_drive_over_veth.rs` saw it over veth). Here such
+/// an answer is dropped, as a lost frame, and the bus goes on.
 pub fn raw_socket(interface: &str) -> Transport {
     let interface = interface.to_string();
     Box::new(move |tx, rx| {
-        let (opened, result) = std::sync::mpsc::channel();
-        let name = interface.clone();
-        let thread = std::thread::Builder::new()
+        let hint = |e: std::io::Error| {
+            let hint = if e.kind() == std::io::ErrorKind::PermissionDenied {
+                " (a raw socket needs CAP_NET_RAW: run as root or `setcap cap_net_raw+ep` the \
+                 binary)"
+            } else {
+                ""
+            };
+            format!("ethercat.interface {interface:?}: cannot open a raw socket: {e}{hint}")
+        };
+        let socket = PacketSocket::open(&interface).map_err(hint)?;
+        let event = Event::new().map_err(|e| format!("ethercat: no eventfd: {e}"))?;
+        std::thread::Builder::new()
             .name("ethercat-tx-rx".into())
-            .spawn(move || match ethercrab::std::tx_rx_task(&name, tx, rx) {
-                Ok(task) => {
-                    let _ = opened.send(Ok(()));
-                    // Ends when the PDU loop asks the task to exit, or on a socket error,
-                    // after which every exchange times out and the cycle sees stale data.
-                    let _ = Executor::for_this_thread().block_on(task);
-                }
-                Err(e) => {
-                    let hint = if e.kind() == std::io::ErrorKind::PermissionDenied {
-                        " (a raw socket needs CAP_NET_RAW: run as root or `setcap \
-                         cap_net_raw+ep` the binary)"
-                    } else {
-                        ""
-                    };
-                    let _ = opened.send(Err(format!("{e}{hint}")));
-                }
-            })
-            .map_err(|e| format!("ethercat: cannot start the TX/RX thread: {e}"))?;
-        match result.recv() {
-            Ok(Ok(())) => Ok(thread),
-            Ok(Err(e)) => Err(format!(
-                "ethercat.interface {interface:?}: cannot open a raw socket: {e}"
-            )),
-            Err(_) => Err("ethercat: the TX/RX thread ended before opening the socket".into()),
-        }
+            .spawn(move || serve(&socket, Arc::new(EventWaker(event)), tx, rx))
+            .map_err(|e| format!("ethercat: cannot start the TX/RX thread: {e}"))
     })
+}
+
+/// Wakes the TX/RX thread: a frame is ready to send, or the PDU loop asks it to exit.
+struct EventWaker(Event);
+
+impl Wake for EventWaker {
+    fn wake(self: Arc<Self>) {
+        self.0.signal();
+    }
+
+    fn wake_by_ref(self: &Arc<Self>) {
+        self.0.signal();
+    }
+}
+
+/// Sends what the PDU loop has ready, hands it what came back, waits for either; until
+/// the PDU loop asks it to exit. Allocates once, before the loop.
+fn serve(socket: &PacketSocket, event: Arc<EventWaker>, mut tx: PduTx<'_>, mut rx: PduRx<'_>) {
+    let waker: Waker = event.clone().into();
+    let mut buffer = vec![0u8; FRAME_BUFFER];
+    loop {
+        event.0.clear();
+        tx.replace_waker(&waker);
+        if tx.should_exit() {
+            return;
+        }
+        while let Some(frame) = tx.next_sendable_frame() {
+            // A frame that cannot be sent is never answered: its exchange times out.
+            let _ = frame.send_blocking(|bytes| {
+                socket
+                    .send(bytes)
+                    .map_err(|_| ethercrab::error::Error::SendFrame)
+            });
+        }
+        let mut received = false;
+        while let Ok(Some(n)) = socket.receive(&mut buffer) {
+            received = true;
+            // Not ours (another MainDevice's frame, our own sent frame as the socket sees
+            // it) or no longer awaited (given up at its deadline): dropped, as a lost frame.
+            let _ = rx.receive_frame(&buffer[..n]);
+        }
+        if !received {
+            socket.wait(&event.0, LONGEST_WAIT_MS);
+        }
+    }
 }
