@@ -318,15 +318,25 @@ fn with_coe_ethercrab_sizes_the_process_data_from_the_pdo_assignment_it_reads_by
                 assign(&subdevice, direction, &default_mapping(direction));
             }
         }
-        let group = block_on(group.into_op(maindevice)).expect("OP");
-        for subdevice in group.iter(maindevice) {
-            assert_eq!(subdevice.inputs_raw().len(), 14);
-            assert_eq!(subdevice.outputs_raw().len(), 5);
-        }
-        let response = block_on(group.tx_rx(maindevice)).expect("tx_rx");
-        assert_eq!(response.working_counter, 12);
+        assert_eq!(op_with_the_default_sizes(maindevice, group), 12);
         assert!((0..4).all(|i| line.lock().unwrap().output_writes(i) == 1));
     });
+}
+
+/// The group in OP, each drive's process data of the default mapping's sizes (14 bytes
+/// in, 5 out); the working counter of one exchange.
+fn op_with_the_default_sizes(
+    maindevice: &MainDevice<'_>,
+    group: SubDeviceGroup<MAX_SUBDEVICES, MAX_PDI>,
+) -> u16 {
+    let group = block_on(group.into_op(maindevice)).expect("OP");
+    for subdevice in group.iter(maindevice) {
+        assert_eq!(subdevice.inputs_raw().len(), 14);
+        assert_eq!(subdevice.outputs_raw().len(), 5);
+    }
+    block_on(group.tx_rx(maindevice))
+        .expect("tx_rx")
+        .working_counter
 }
 
 /// Factory drives ship with the default assignment (0x1C12:01 = 0x1600, 0x1C13:01 =
@@ -337,13 +347,7 @@ fn ethercrab_reaches_op_on_factory_drives_from_their_default_assignment() {
     with_line(coe_drives(4), |maindevice, line| {
         let group =
             block_on(maindevice.init_single_group::<MAX_SUBDEVICES, MAX_PDI>(|| 0)).expect("init");
-        let group = block_on(group.into_op(maindevice)).expect("OP");
-        for subdevice in group.iter(maindevice) {
-            assert_eq!(subdevice.inputs_raw().len(), 14);
-            assert_eq!(subdevice.outputs_raw().len(), 5);
-        }
-        let response = block_on(group.tx_rx(maindevice)).expect("tx_rx");
-        assert_eq!(response.working_counter, 12);
+        assert_eq!(op_with_the_default_sizes(maindevice, group), 12);
         assert!((0..4).all(|i| line.lock().unwrap().al_state(i) == AlState::Op));
     });
 }
