@@ -125,7 +125,8 @@ fn prefault_stack() {
     std::hint::black_box(&mut block);
 }
 
-fn set_fifo(priority: i32) -> Result<(), String> {
+/// SCHED_FIFO at `priority` for the calling thread, or why not.
+pub(crate) fn set_fifo(priority: i32) -> Result<(), String> {
     let param = libc::sched_param {
         sched_priority: priority,
     };

@@ -196,17 +196,15 @@ fn dualv_drive_runs_a_program_to_its_end_over_a_veth_pair() {
     // The product released the bus when it ended: every drive back in INIT.
     assert_eq!(states, [AlState::Init; 4]);
     // Every exchange with the plan's working counter (12). Stale cycles: the line
-    // answers each LRW within tens of us (a capture shows it), but the MainDevice's TX/RX
-    // thread runs at ordinary priority (README: not yet real-time) and on the shared 2-core
-    // VM an exchange is now and then given up at half the cycle (1 of 959 in one run). The
-    // product tolerates `safety.max_stale_cycles` in a row by design; the run may have that
-    // many in all, no more.
+    // answers each LRW within tens of us (a capture shows it), but the MainDevice's thread
+    // hops (cycle -> TX/RX -> socket and back) share the 2-core VM with other engineers'
+    // builds, and an exchange is now and then given up at half the cycle (0 to 10 of 959
+    // in ten runs). The product's rule is the streak: more than `safety.max_stale_cycles`
+    // in a row stop the robot, which `program_complete` above rules out. The total is
+    // bounded at 5 % of the exchanges, so that a systematic loss still fails here.
     let exchanges = bus_count(bus, "exchanges");
     let unanswered = bus_count(bus, "unanswered");
-    assert!(
-        unanswered <= u64::from(config.safety.max_stale_cycles),
-        "{bus}"
-    );
+    assert!(unanswered * 20 <= exchanges, "{bus}");
     assert_eq!(bus_count(bus, "with a wrong working counter"), 0, "{bus}");
     assert!(bus.contains("SYNC0 to frame"), "DC exchanges: {bus}");
     // One exchange per cycle, then those of the disable after the stop.
@@ -222,12 +220,14 @@ fn dualv_drive_runs_a_program_to_its_end_over_a_veth_pair() {
 /// The run's log against the `sim` backend's run of the same config and program. With
 /// every exchange fresh the drives moved one period per cycle, in lock-step with the
 /// cycle: the run is the `sim` backend's (same quantisation, one-cycle delay) bit for bit,
-/// so it tracks within that backend's bound (tests/closed_loop.rs). Each stale cycle
-/// applies a torque computed from feedback one cycle older: wrong by at most the largest
-/// one-cycle torque change (Dtau) for one cycle, which deflects a joint by at most
-/// Dtau / kp (quasi-static, the critically damped loop does not overshoot: README
+/// so it tracks within that backend's bound (tests/closed_loop.rs). A stale cycle holds
+/// the joint angles one cycle (the drives moved on): the PD then sees a position error of
+/// at most |qdot| h and, through the velocity filter, a velocity error of at most |qdot|
+/// (0 in the stale cycle, 2 qdot in the next), a torque error of at most
+/// |qdot| (kp h + kd) for a cycle or two; quasi-statically that deflects a joint by at
+/// most |qdot| (h + kd / kp) (the critically damped loop does not overshoot: README
 /// "Tracking with quantisation and delay"), plus one count where the two runs' rounding
-/// then differs.
+/// then differs. |qdot| is the sim run's largest joint speed.
 fn assert_tracks_as_the_sim_backend(
     config: &Config,
     program: dualv_trajectory::Program,
@@ -242,17 +242,19 @@ fn assert_tracks_as_the_sim_backend(
         .iter()
         .filter(|r| r.phase == Phase::Running)
         .collect();
-    let torque_step = on_sim
+    let h = config.period();
+    let speed = on_sim
         .windows(2)
-        .flat_map(|w| (0..4).map(move |j| (w[1].tau[j] - w[0].tau[j]).abs()))
+        .flat_map(|w| (0..4).map(move |j| (w[1].q[j] - w[0].q[j]).abs() / h))
         .fold(0.0, f64::max);
     let model = setup::model(config).unwrap();
-    let kp = setup::controller_config(config, &model).unwrap().kp[0];
+    let gains = setup::controller_config(config, &model).unwrap();
+    let (kp, kd) = (gains.kp[0], gains.kd[0]);
     let count = core::f64::consts::TAU / config.drive[0].counts_per_rev;
     let bound = if stale == 0 {
         0.0
     } else {
-        stale as f64 * torque_step / kp + count
+        stale as f64 * speed * (h + kd / kp) + count
     };
     let exact = [
         "time",
@@ -280,7 +282,7 @@ fn assert_tracks_as_the_sim_backend(
     }
     println!(
         "{} running cycles, {stale} stale; joints within {worst:.3e} rad of the sim \
-         backend's (bound {bound:.3e} rad: torque step {torque_step:.3} N m, kp {kp:.1})",
+         backend's (bound {bound:.3e} rad: speed {speed:.3} rad/s, kp {kp:.1}, kd {kd:.2})",
         on_sim.len()
     );
     assert!(

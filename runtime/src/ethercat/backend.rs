@@ -121,7 +121,7 @@ impl EthercatBus {
         let cycle = Duration::from_secs_f64(bus.bus_cycle_us(&config.cycle) * 1e-6);
         EthercatBus::start(
             config,
-            raw_socket(&bus.interface),
+            raw_socket(&bus.interface, config.cycle.priority),
             Pace::of_bus_cycle(cycle),
         )
     }

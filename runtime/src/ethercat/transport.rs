@@ -23,14 +23,17 @@ const FRAME_BUFFER: usize = 2048;
 const LONGEST_WAIT_MS: i32 = 10;
 
 /// The PDU loop's frames on a raw socket (AF_PACKET) bound to `interface`, on a thread of
-/// its own. Opening the socket needs CAP_NET_RAW.
+/// its own at SCHED_FIFO `priority` (the cycle's: the cycle waits for it in each
+/// exchange, and at an ordinary priority a loaded machine delayed it past the exchange's
+/// deadline; best effort: without the right it runs at the normal priority, as the cycle's
+/// own set-up reports). Opening the socket needs CAP_NET_RAW.
 ///
 /// Not ethercrab's own `tx_rx_task`: that task ends at the first frame its PDU loop does
 /// not expect, which is what an answer is that comes after the cycle gave the exchange up
 /// (half the bus cycle) and released its frame; every later exchange then goes unsent and
 /// the run stops stale (`tests/ethercat_drive_over_veth.rs` saw it over veth). Here such
 /// an answer is dropped, as a lost frame, and the bus goes on.
-pub fn raw_socket(interface: &str) -> Transport {
+pub fn raw_socket(interface: &str, priority: i32) -> Transport {
     let interface = interface.to_string();
     Box::new(move |tx, rx| {
         let hint = |e: std::io::Error| {
@@ -46,7 +49,10 @@ pub fn raw_socket(interface: &str) -> Transport {
         let event = Event::new().map_err(|e| format!("ethercat: no eventfd: {e}"))?;
         std::thread::Builder::new()
             .name("ethercat-tx-rx".into())
-            .spawn(move || serve(&socket, Arc::new(EventWaker(event)), tx, rx))
+            .spawn(move || {
+                let _ = crate::rt::set_fifo(priority);
+                serve(&socket, Arc::new(EventWaker(event)), tx, rx)
+            })
             .map_err(|e| format!("ethercat: cannot start the TX/RX thread: {e}"))
     })
 }

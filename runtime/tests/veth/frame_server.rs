@@ -53,6 +53,7 @@ impl FrameServer {
             std::thread::spawn(move || -> Result<(), String> {
                 Namespace::enter_named(&name)
                     .map_err(|e| format!("entering network namespace {name}: {e}"))?;
+                answer_promptly();
                 let socket = RawSocket::open(LINE_END, POLL)
                     .map_err(|e| format!("AF_PACKET socket on {LINE_END}: {e}"))?;
                 // The test waits for this before its MainDevice sends the first frame.
@@ -104,6 +105,15 @@ impl Drop for FrameServer {
     fn drop(&mut self) {
         self.join();
     }
+}
+
+/// SCHED_FIFO for the server's thread, best effort: a real line answers in hardware time,
+/// and the emulator standing in for it should not wait behind the other processes of a
+/// loaded test machine (priority 70, below the runtime cycle's default 80).
+fn answer_promptly() {
+    let param = libc::sched_param { sched_priority: 70 };
+    // SAFETY: pthread_self() is the calling thread; `param` is valid for the call.
+    let _ = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
 }
 
 /// Answers frames until `stop`; an I/O error ends it (and the test sees it in `finish`).
