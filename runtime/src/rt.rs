@@ -107,7 +107,9 @@ fn request_zero_wakeup_latency() -> Result<(), String> {
     let mut file = std::fs::OpenOptions::new()
         .write(true)
         .open(CPU_DMA_LATENCY)
-        .map_err(|e| format!("{e} (needs write access to {CPU_DMA_LATENCY}: root or a udev rule)"))?;
+        .map_err(|e| {
+            format!("{e} (needs write access to {CPU_DMA_LATENCY}: root or a udev rule)")
+        })?;
     // The kernel reads a binary s32 [us]; 0 asks for the shallowest idle state only.
     file.write_all(&0i32.to_ne_bytes())
         .map_err(|e| format!("{e} (writing the request to {CPU_DMA_LATENCY})"))?;

@@ -18,7 +18,10 @@ fn each_step_is_reported_and_a_failed_one_is_fatal_when_required() {
     assert!(names[1].starts_with("stack prefault"));
     assert_eq!(names[2], "SCHED_FIFO priority 10");
     assert_eq!(names[3], "CPU affinity to CPU 100000");
-    assert!(names[4].starts_with("/dev/cpu_dma_latency = 0 us"), "{names:?}");
+    assert!(
+        names[4].starts_with("/dev/cpu_dma_latency = 0 us"),
+        "{names:?}"
+    );
     let affinity = report.steps[3].result.as_ref().unwrap_err();
     assert!(affinity.contains("100000"), "{affinity}");
     let required = report.require().unwrap_err();
