@@ -16,6 +16,7 @@ pub mod block_on;
 pub mod config;
 #[cfg(feature = "ethercat")]
 pub mod crab;
+pub mod dc_align;
 #[cfg(feature = "ethercat")]
 pub mod group;
 pub mod layout;
