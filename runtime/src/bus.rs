@@ -33,4 +33,11 @@ pub trait Bus {
     /// Sends this cycle's RxPDOs. A simulated backend advances its plant by one period
     /// here.
     fn write(&mut self, rx: &[RxPdo; DRIVES]) -> Result<(), BusFault>;
+
+    /// After the cycle's exchange: how far to move the cycle's next deadline [ns]
+    /// (negative: earlier), so that a bus with its own clock (EtherCAT's DC) paces the
+    /// cycle. Taken once per cycle; a backend without a clock of its own keeps 0.
+    fn deadline_correction_ns(&mut self) -> i64 {
+        0
+    }
 }

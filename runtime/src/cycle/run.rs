@@ -106,7 +106,8 @@ pub fn run(
             dropped += 1;
         }
         cycle += 1;
-        deadline = next_deadline(deadline, end, period_ns);
+        let aligned = deadline.saturating_add_signed(bus.deadline_correction_ns());
+        deadline = next_deadline(aligned, end, period_ns);
         if let Some(reason) = record.stop {
             break reason;
         }

@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use ethercrab::{MainDevice, MainDeviceConfig, PduStorage, SubDeviceState, Timeouts};
 
 use super::block_on::Executor;
+use super::dc_align::{DcAlign, Phase};
 use super::group::{Exchange, OpGroup};
 use super::objects::Direction;
 use super::start::{start_up, DriveLayouts, StartError};
@@ -74,6 +75,9 @@ pub struct BusHealth {
     pub first_not_op: Option<(u16, SubDeviceState)>,
     /// Smallest and largest SYNC0-to-frame offset [ns] (with DC).
     pub sync0_offset_ns: Option<(u64, u64)>,
+    /// With DC: the exchange (1-based) at which the cycle's wake-up locked to the DC
+    /// cycle; `None` while it has not.
+    pub dc_locked_at: Option<u64>,
 }
 
 impl BusHealth {
@@ -111,6 +115,10 @@ pub struct EthercatBus {
     pace: Pace,
     transport: Option<JoinHandle<()>>,
     health: BusHealth,
+    /// With DC: the controller aligning the cycle's wake-up to the DC cycle.
+    align: Option<DcAlign>,
+    /// The correction of the next deadline from this cycle's exchange [ns].
+    correction_ns: i64,
 }
 
 impl EthercatBus {
@@ -152,7 +160,15 @@ impl EthercatBus {
             pace,
             transport: Some(thread),
             health: BusHealth::default(),
+            align: None,
+            correction_ns: 0,
         };
+        // The frame passes the reference clock at the DC cycle's start, so it reaches the
+        // drives `sync0_shift_us` before their SYNC0.
+        backend.align = backend
+            .plan
+            .sync0_period_ns
+            .map(|period| DcAlign::new(period, 0));
         // On an error, dropping `backend` stops the transport thread.
         let period = Duration::from_secs_f64(config.period());
         let maindevice = backend.maindevice.as_ref().ok_or(StartError::NoSection)?;
@@ -211,6 +227,10 @@ impl EthercatBus {
         }
         if let Some((lo, hi)) = h.sync0_offset_ns {
             text += &format!("; SYNC0 to frame {lo}..{hi} ns");
+            text += &match h.dc_locked_at {
+                Some(n) => format!(", wake-up locked to DC at exchange {n}"),
+                None => ", wake-up not locked to DC".to_string(),
+            };
         }
         text
     }
@@ -233,6 +253,12 @@ impl EthercatBus {
         };
         self.health
             .record(&exchange, self.plan.expected_working_counter);
+        if let (Some(align), Some(offset)) = (self.align.as_mut(), exchange.sync0_offset_ns) {
+            self.correction_ns = align.correction_ns(offset);
+            if self.health.dc_locked_at.is_none() && matches!(align.phase(), Phase::Tracking(_)) {
+                self.health.dc_locked_at = Some(self.health.exchanges);
+            }
+        }
         check_working_counter(&self.plan, exchange.working_counter)?;
         if exchange.not_op.is_some() {
             return Err(BusFault::Stale);
@@ -314,6 +340,10 @@ impl Bus for EthercatBus {
             }
         }
         Ok(())
+    }
+
+    fn deadline_correction_ns(&mut self) -> i64 {
+        core::mem::take(&mut self.correction_ns)
     }
 }
 
