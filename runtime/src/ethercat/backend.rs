@@ -78,6 +78,8 @@ pub struct BusHealth {
     /// With DC: the exchange (1-based) at which the cycle's wake-up locked to the DC
     /// cycle; `None` while it has not.
     pub dc_locked_at: Option<u64>,
+    /// Smallest and largest phase error of the frame in the DC cycle [ns] since the lock.
+    pub dc_error_since_lock_ns: Option<(i64, i64)>,
 }
 
 impl BusHealth {
@@ -228,7 +230,12 @@ impl EthercatBus {
         if let Some((lo, hi)) = h.sync0_offset_ns {
             text += &format!("; SYNC0 to frame {lo}..{hi} ns");
             text += &match h.dc_locked_at {
-                Some(n) => format!(", wake-up locked to DC at exchange {n}"),
+                Some(n) => {
+                    let (lo, hi) = h.dc_error_since_lock_ns.unwrap_or_default();
+                    format!(
+                        ", wake-up locked to DC at exchange {n}, phase error {lo}..{hi} ns since"
+                    )
+                }
                 None => ", wake-up not locked to DC".to_string(),
             };
         }
@@ -254,6 +261,14 @@ impl EthercatBus {
         self.health
             .record(&exchange, self.plan.expected_working_counter);
         if let (Some(align), Some(offset)) = (self.align.as_mut(), exchange.sync0_offset_ns) {
+            if self.health.dc_locked_at.is_some() {
+                let error = align.error_ns(offset);
+                self.health.dc_error_since_lock_ns =
+                    Some(match self.health.dc_error_since_lock_ns {
+                        Some((lo, hi)) => (lo.min(error), hi.max(error)),
+                        None => (error, error),
+                    });
+            }
             self.correction_ns = align.correction_ns(offset);
             if self.health.dc_locked_at.is_none() && matches!(align.phase(), Phase::Tracking(_)) {
                 self.health.dc_locked_at = Some(self.health.exchanges);

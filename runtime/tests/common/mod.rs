@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 
 use dualv_formats::ProgramFiles;
 use dualv_runtime::bus::Bus;
-use dualv_runtime::clock::VirtualClock;
+use dualv_runtime::clock::{Clock, VirtualClock};
 use dualv_runtime::config::Config;
 use dualv_runtime::cycle::{run, Outcome, Record, Supervisor, Watchdog};
 use dualv_runtime::setup;
@@ -105,7 +105,7 @@ pub fn run_on<B: Bus>(
     config: &Config,
     program: Program,
     mut bus: B,
-    mut clock: VirtualClock,
+    mut clock: impl Clock,
     before: impl FnOnce(),
     after: impl FnOnce(),
 ) -> Run<B> {

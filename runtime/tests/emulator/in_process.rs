@@ -4,6 +4,7 @@
 //! before the MainDevice sees the answer. A test may make a SubDevice miss the frames
 //! for a stretch of cycles.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::task::{Wake, Waker};
 use std::time::Duration;
@@ -44,6 +45,32 @@ pub struct Served {
     pub lost: Option<(u64, u64)>,
     /// Bus time each LRW lets pass (one bus cycle) [ns], for the DC registers.
     pub cycle_ns: u64,
+    /// Instead: the bus time follows this host clock [ns] (a test's virtual clock), from
+    /// the first LRW on, so that the host's wake-up moves the frame in the DC cycle.
+    pub host_clock: Option<HostClock>,
+}
+
+/// A host clock the bus time follows: its reading and, once the first LRW came, the host
+/// and bus times then.
+pub struct HostClock {
+    /// The host's time now [ns].
+    pub now: Arc<AtomicU64>,
+    base: Option<(u64, u64)>,
+}
+
+impl HostClock {
+    /// Following `now`.
+    pub fn of(now: Arc<AtomicU64>) -> HostClock {
+        HostClock { now, base: None }
+    }
+
+    /// The line's time brought to the host's.
+    fn catch_up(&mut self, line: &mut Line) {
+        let host = self.now.load(Ordering::Relaxed);
+        let (host_base, line_base) = *self.base.get_or_insert((host, line.now()));
+        let target = line_base + host.saturating_sub(host_base);
+        line.advance(target.saturating_sub(line.now()));
+    }
 }
 
 impl Served {
@@ -64,6 +91,7 @@ impl Served {
             deaf: None,
             lost: None,
             cycle_ns,
+            host_clock: None,
         }))
     }
 
@@ -76,6 +104,9 @@ impl Served {
                 self.lrws += 1;
                 return None;
             }
+        }
+        if let Some(host) = self.host_clock.as_mut().filter(|_| lrw) {
+            host.catch_up(&mut self.line);
         }
         let mut reply = self.line.process(bytes).ok()?;
         if lrw {
@@ -91,7 +122,9 @@ impl Served {
                 }
             }
             self.lrws += 1;
-            self.line.advance(self.cycle_ns);
+            if self.host_clock.is_none() {
+                self.line.advance(self.cycle_ns);
+            }
         }
         if let Some(drives) = self.drives.as_mut() {
             drives
