@@ -60,6 +60,17 @@ impl Model {
     }
 }
 
+/// The controller after 2,000 cycles of a bus starting at `phase_ns`: locked, its drift
+/// estimate settled.
+fn settled(phase_ns: i64, drift_ns: i64, noise_ns: i64) -> (DcAlign, Model) {
+    let mut align = DcAlign::new(PERIOD, TARGET);
+    let mut bus = Model::new(phase_ns, drift_ns, noise_ns);
+    for _ in 0..2_000 {
+        bus.cycle(&mut align);
+    }
+    (align, bus)
+}
+
 #[test]
 fn the_error_is_signed_and_wraps_at_half_a_period() {
     let align = DcAlign::new(PERIOD, TARGET);
@@ -102,11 +113,7 @@ fn locks_from_half_a_period_out_of_phase_with_bounded_steps() {
 
 #[test]
 fn a_constant_drift_leaves_no_steady_state_error() {
-    let mut align = DcAlign::new(PERIOD, TARGET);
-    let mut bus = Model::new(40_000, DRIFT, 0);
-    for _ in 0..2_000 {
-        bus.cycle(&mut align);
-    }
+    let (mut align, mut bus) = settled(40_000, DRIFT, 0);
     for n in 0..1_000 {
         bus.cycle(&mut align);
         assert!(
@@ -120,11 +127,7 @@ fn a_constant_drift_leaves_no_steady_state_error() {
 #[test]
 fn steady_state_under_noise_is_within_the_derived_bound() {
     let jitter = 2_000;
-    let mut align = DcAlign::new(PERIOD, TARGET);
-    let mut bus = Model::new(-70_000, -DRIFT, jitter);
-    for _ in 0..2_000 {
-        bus.cycle(&mut align);
-    }
+    let (mut align, mut bus) = settled(-70_000, -DRIFT, jitter);
     let bound = (NOISE_GAIN * jitter as f64) as i64 + ROUNDING_NS;
     let mut worst = 0;
     for _ in 0..20_000 {
@@ -139,11 +142,7 @@ fn steady_state_under_noise_is_within_the_derived_bound() {
 
 #[test]
 fn an_outlier_moves_the_deadline_by_the_drift_estimate_only() {
-    let mut align = DcAlign::new(PERIOD, TARGET);
-    let mut bus = Model::new(10_000, DRIFT, 0);
-    for _ in 0..2_000 {
-        bus.cycle(&mut align);
-    }
+    let (mut align, mut bus) = settled(10_000, DRIFT, 0);
     let before = bus.phase_ns;
     // A frame reported a third of a period off (a bad read of the system time).
     let bad = (TARGET + PERIOD / 3) % PERIOD;
