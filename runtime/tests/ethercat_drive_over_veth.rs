@@ -1,10 +1,10 @@
 //! The product's own path end to end (feature `ethercat`): the `dualv-drive` binary, run
-//! as a commissioning engineer runs it (`dualv-drive run --config FILE --program FILE`,
-//! `backend = "ethercat"`), inside a network namespace the test makes (`ip netns exec`),
+//! as a commissioning engineer runs it (`dualv-drive run --config FILE`, which runs the
+//! reference experiment, `backend = "ethercat"`), inside a network namespace the test makes (`ip netns exec`),
 //! its frames going out through ethercrab's raw socket on one end of a veth pair; on the
 //! other end the emulated line of four CiA 402 drives with the exact plant behind it
-//! (`emulator/drives.rs`, run after each frame by the frame server). The program runs in
-//! closed loop on the real clock to `program_complete`. Skipped with the reason where
+//! (`emulator/drives.rs`, run after each frame by the frame server). The reference
+//! experiment runs in closed loop on the real clock to `program_complete` (10.5 s). Skipped with the reason where
 //! namespaces cannot be made (not root), failed instead under `DUALV_REQUIRE_INTEROP`.
 #![cfg(feature = "ethercat")]
 
@@ -41,6 +41,12 @@ const CYCLE_US: f64 = 1000.0;
 /// drives behind the line move one period per exchange, not per wall-clock period, so
 /// the tracking does not depend on it.
 const HARD_LIMIT: (&str, &str) = ("hard_limit_us = 1000.0", "hard_limit_us = 100000.0");
+
+/// For the same reason a streak of exchanges given up on this VM is its scheduling, not the
+/// product's path (the streak rule itself is tested in `ethercat_faults.rs`): over the
+/// reference experiment's 10,500 cycles the test allows streaks of up to 10, and bounds
+/// the total below.
+const STALE_STREAK: (&str, &str) = ("max_stale_cycles = 3", "max_stale_cycles = 10");
 
 /// A folder of its own for the config, the program and the run's files; removed on drop.
 struct Scratch(PathBuf);
@@ -129,7 +135,7 @@ fn record_value(record: &Record, column: &str) -> f64 {
 }
 
 #[test]
-fn dualv_drive_runs_a_program_to_its_end_over_a_veth_pair() {
+fn dualv_drive_runs_the_reference_experiment_to_its_end_over_a_veth_pair() {
     let namespace = match Namespace::create() {
         Ok(namespace) => namespace,
         Err(Unavailable(reason)) => return veth::skip(&reason),
@@ -140,12 +146,19 @@ fn dualv_drive_runs_a_program_to_its_end_over_a_veth_pair() {
         text.contains(HARD_LIMIT.0),
         "the Dual-V config's hard limit moved"
     );
-    let text = text.replace(HARD_LIMIT.0, HARD_LIMIT.1);
-    let (config_file, program_file) = (scratch.file("drive.toml"), scratch.file("short.toml"));
+    assert!(
+        text.contains(STALE_STREAK.0),
+        "the Dual-V config's stale-feedback limit moved"
+    );
+    let text = text
+        .replace(HARD_LIMIT.0, HARD_LIMIT.1)
+        .replace(STALE_STREAK.0, STALE_STREAK.1);
+    let config_file = scratch.file("drive.toml");
     std::fs::write(&config_file, &text).unwrap();
-    std::fs::write(&program_file, common::SHORT_PROGRAM).unwrap();
     let config = Config::from_toml_str(&text, &scratch.0).expect("a valid config");
-    let program = common::short_program(&config);
+    // No `--program` and none in the config: the runtime runs the reference experiment.
+    assert!(config.controller.program.is_none());
+    let program = dualv_trajectory::Program::reference(setup::timing(&config).unwrap()).unwrap();
 
     let mut drives = EmulatedDrives::new(&config, program.start_pose());
     let mut line = line_of(&[IDENTITY; 4]);
@@ -167,8 +180,6 @@ fn dualv_drive_runs_a_program_to_its_end_over_a_veth_pair() {
         .arg("run")
         .arg("--config")
         .arg(&config_file)
-        .arg("--program")
-        .arg(&program_file)
         .output()
         .expect("dualv-drive runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
