@@ -36,8 +36,11 @@ pub trait Bus {
 
     /// After the cycle's exchange: how far to move the cycle's next deadline [ns]
     /// (negative: earlier), so that a bus with its own clock (EtherCAT's DC) paces the
-    /// cycle. Taken once per cycle; a backend without a clock of its own keeps 0.
-    fn deadline_correction_ns(&mut self) -> i64 {
+    /// cycle. `late_ns` is how late this cycle woke after its deadline: its exchange went
+    /// out that much later, which is the OS's latency, not a phase error of the deadline.
+    /// Taken once per cycle; a backend without a clock of its own keeps 0.
+    fn deadline_correction_ns(&mut self, late_ns: u64) -> i64 {
+        let _ = late_ns;
         0
     }
 }

@@ -201,6 +201,17 @@ impl Bus for Backend {
             Backend::Ethercat(b) => b.write(rx),
         }
     }
+
+    // Forwarded, not left to the trait's default of 0: without it the binary's EtherCAT
+    // cycle never followed the DC time (found by the veth end-to-end run).
+    fn deadline_correction_ns(&mut self, late_ns: u64) -> i64 {
+        match self {
+            Backend::Sim(b) => b.deadline_correction_ns(late_ns),
+            Backend::Fmu(b) => b.deadline_correction_ns(late_ns),
+            #[cfg(feature = "ethercat")]
+            Backend::Ethercat(b) => b.deadline_correction_ns(late_ns),
+        }
+    }
 }
 
 /// The host interface of a session.

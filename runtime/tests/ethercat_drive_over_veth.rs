@@ -218,6 +218,9 @@ fn dualv_drive_runs_the_reference_experiment_to_its_end_over_a_veth_pair() {
     assert!(unanswered * 20 <= exchanges, "{bus}");
     assert_eq!(bus_count(bus, "with a wrong working counter"), 0, "{bus}");
     assert!(bus.contains("SYNC0 to frame"), "DC exchanges: {bus}");
+    // The binary's cycle follows the DC time (issue 14: the session once dropped the
+    // backend's deadline corrections, and the wake-up never locked).
+    assert!(bus.contains("wake-up locked to DC"), "{bus}");
     // One exchange per cycle, then those of the disable after the stop.
     assert!(exchanges >= stats["cycles"].as_u64().unwrap(), "{bus}");
     // The start-up's frames and the cycles' LRWs all went over the veth pair.

@@ -106,7 +106,7 @@ pub fn run(
             dropped += 1;
         }
         cycle += 1;
-        let aligned = deadline.saturating_add_signed(bus.deadline_correction_ns());
+        let aligned = deadline.saturating_add_signed(bus.deadline_correction_ns(record.latency_ns));
         deadline = next_deadline(aligned, end, period_ns);
         if let Some(reason) = record.stop {
             break reason;

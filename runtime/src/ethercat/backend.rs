@@ -119,8 +119,9 @@ pub struct EthercatBus {
     health: BusHealth,
     /// With DC: the controller aligning the cycle's wake-up to the DC cycle.
     align: Option<DcAlign>,
-    /// The correction of the next deadline from this cycle's exchange [ns].
-    correction_ns: i64,
+    /// The SYNC0-to-frame offset of this cycle's exchange [ns], until the cycle asks for its
+    /// correction.
+    frame_offset_ns: Option<u64>,
 }
 
 impl EthercatBus {
@@ -163,7 +164,7 @@ impl EthercatBus {
             transport: Some(thread),
             health: BusHealth::default(),
             align: None,
-            correction_ns: 0,
+            frame_offset_ns: None,
         };
         // The frame passes the reference clock at the DC cycle's start, so it reaches the
         // drives `sync0_shift_us` before their SYNC0.
@@ -260,20 +261,7 @@ impl EthercatBus {
         };
         self.health
             .record(&exchange, self.plan.expected_working_counter);
-        if let (Some(align), Some(offset)) = (self.align.as_mut(), exchange.sync0_offset_ns) {
-            if self.health.dc_locked_at.is_some() {
-                let error = align.error_ns(offset);
-                self.health.dc_error_since_lock_ns =
-                    Some(match self.health.dc_error_since_lock_ns {
-                        Some((lo, hi)) => (lo.min(error), hi.max(error)),
-                        None => (error, error),
-                    });
-            }
-            self.correction_ns = align.correction_ns(offset);
-            if self.health.dc_locked_at.is_none() && matches!(align.phase(), Phase::Tracking(_)) {
-                self.health.dc_locked_at = Some(self.health.exchanges);
-            }
-        }
+        self.frame_offset_ns = exchange.sync0_offset_ns;
         check_working_counter(&self.plan, exchange.working_counter)?;
         if exchange.not_op.is_some() {
             return Err(BusFault::Stale);
@@ -357,8 +345,25 @@ impl Bus for EthercatBus {
         Ok(())
     }
 
-    fn deadline_correction_ns(&mut self) -> i64 {
-        core::mem::take(&mut self.correction_ns)
+    fn deadline_correction_ns(&mut self, late_ns: u64) -> i64 {
+        let (Some(align), Some(frame)) = (self.align.as_mut(), self.frame_offset_ns.take()) else {
+            return 0;
+        };
+        // The deadline's place in the DC cycle: the frame's, less the cycle's late wake-up.
+        let period = align.period_ns();
+        let offset = (frame % period + period - late_ns % period) % period;
+        if self.health.dc_locked_at.is_some() {
+            let error = align.error_ns(offset);
+            self.health.dc_error_since_lock_ns = Some(match self.health.dc_error_since_lock_ns {
+                Some((lo, hi)) => (lo.min(error), hi.max(error)),
+                None => (error, error),
+            });
+        }
+        let correction = align.correction_ns(offset);
+        if self.health.dc_locked_at.is_none() && matches!(align.phase(), Phase::Tracking(_)) {
+            self.health.dc_locked_at = Some(self.health.exchanges);
+        }
+        correction
     }
 }
 

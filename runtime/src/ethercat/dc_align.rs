@@ -68,6 +68,11 @@ impl DcAlign {
         }
     }
 
+    /// The DC cycle [ns].
+    pub fn period_ns(&self) -> u64 {
+        self.period_ns as u64
+    }
+
     /// The largest correction of one cycle [ns]: 1/16 of the period.
     pub fn max_step_ns(&self) -> i64 {
         self.period_ns / 16
