@@ -38,9 +38,8 @@ pub trait Bus {
     /// (negative: earlier), so that a bus with its own clock (EtherCAT's DC) paces the
     /// cycle. `late_ns` is how late this cycle woke after its deadline: its exchange went
     /// out that much later, which is the OS's latency, not a phase error of the deadline.
-    /// Taken once per cycle; a backend without a clock of its own keeps 0.
-    fn deadline_correction_ns(&mut self, late_ns: u64) -> i64 {
-        let _ = late_ns;
-        0
-    }
+    /// Taken once per cycle; a backend without a clock of its own returns 0. No default:
+    /// a backend that wraps another must forward it (a default once let the session's
+    /// dispatch swallow the EtherCAT backend's corrections).
+    fn deadline_correction_ns(&mut self, late_ns: u64) -> i64;
 }

@@ -126,6 +126,11 @@ impl Bus for FmuBus {
             Err(_) => Err(BusFault::Failed("the plant FMU failed a step")),
         }
     }
+
+    /// No clock of its own: the cycle's clock paces it.
+    fn deadline_correction_ns(&mut self, _late_ns: u64) -> i64 {
+        0
+    }
 }
 
 impl Drop for FmuBus {

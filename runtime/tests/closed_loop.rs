@@ -60,6 +60,10 @@ struct Truth {
 }
 
 impl dualv_runtime::bus::Bus for Truth {
+    fn deadline_correction_ns(&mut self, late_ns: u64) -> i64 {
+        self.bus.deadline_correction_ns(late_ns)
+    }
+
     fn read(
         &mut self,
         tx: &mut [dualv_runtime::pdo::TxPdo; 4],

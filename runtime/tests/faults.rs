@@ -177,6 +177,10 @@ struct Stale {
 }
 
 impl dualv_runtime::bus::Bus for Stale {
+    fn deadline_correction_ns(&mut self, late_ns: u64) -> i64 {
+        self.bus.deadline_correction_ns(late_ns)
+    }
+
     fn read(
         &mut self,
         tx: &mut [dualv_runtime::pdo::TxPdo; 4],
@@ -282,6 +286,10 @@ fn robot_away_from_the_programs_first_pose_is_refused_at_start() {
 struct Overreporting(dualv_runtime::sim::SimBus);
 
 impl dualv_runtime::bus::Bus for Overreporting {
+    fn deadline_correction_ns(&mut self, late_ns: u64) -> i64 {
+        self.0.deadline_correction_ns(late_ns)
+    }
+
     fn read(
         &mut self,
         tx: &mut [dualv_runtime::pdo::TxPdo; 4],

@@ -19,6 +19,17 @@ fn moving_from_rest(model: &Model, t: f64) -> Reference {
     }
 }
 
+/// A controller started at rest on the first pose of [`moving_from_rest`], measured exactly.
+fn started_on_the_motion(model: &Model, config: ControllerConfig) -> Controller {
+    let first = moving_from_rest(model, 0.0);
+    started(
+        model,
+        config,
+        &inverse_kinematics(model, &first.pose).unwrap(),
+        &first,
+    )
+}
+
 fn started(model: &Model, config: ControllerConfig, q: &Joints, first: &Reference) -> Controller {
     let mut c = Controller::new(model.clone(), config).unwrap();
     c.start(q, first).unwrap();
@@ -54,13 +65,7 @@ fn issue_15_torque_is_feedback_plus_feedforward() {
     let mut config = ControllerConfig::for_model(&model).unwrap();
     config.projection = false;
     config.torque_limit = 1e9;
-    let first = moving_from_rest(&model, 0.0);
-    let mut c = started(
-        &model,
-        config,
-        &inverse_kinematics(&model, &first.pose).unwrap(),
-        &first,
-    );
+    let mut c = started_on_the_motion(&model, config);
     let reference = moving_from_rest(&model, 0.05);
     // Measured 1 mm and 5 mrad off the reference: the PD part works too.
     let measured = reference.pose + Pose::new(1e-3, 0.0, 5e-3);
@@ -172,13 +177,7 @@ fn issue_15_warm_start_lets_a_smooth_motion_converge_in_two_iterations() {
     let mut config = ControllerConfig::for_model(&model).unwrap();
     config.fk.max_iterations = 2;
     let period = config.period;
-    let first = moving_from_rest(&model, 0.0);
-    let mut c = started(
-        &model,
-        config,
-        &inverse_kinematics(&model, &first.pose).unwrap(),
-        &first,
-    );
+    let mut c = started_on_the_motion(&model, config);
     let mut fastest: f64 = 0.0;
     for n in 0..2000 {
         let reference = moving_from_rest(&model, n as f64 * period);

@@ -76,4 +76,9 @@ impl Bus for SimBus {
         .map(|_| ())
         .map_err(|_| BusFault::Failed("the simulated robot left its workspace"))
     }
+
+    /// No clock of its own: the cycle's clock paces it.
+    fn deadline_correction_ns(&mut self, _late_ns: u64) -> i64 {
+        0
+    }
 }
