@@ -159,3 +159,108 @@ fn issue_15_a_loop_of_gains_is_refused_naming_every_variable_on_it() {
         "the message must say what is wrong and where: {message}"
     );
 }
+
+/// A description-only FMU `Split`: input `u` feeds through to `y` but not to `z`, which
+/// depends on no input (the one shape that makes a cycle between components without a
+/// cycle between variables).
+fn split_xml() -> String {
+    r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Split" guid="{5d0f7c1e-3a61-4e0b-9d1f-15c0a7e2b001}">
+  <CoSimulation modelIdentifier="Split"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input" variability="continuous">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="z" valueReference="2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" dependencies="1"/>
+      <Unknown index="3" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
+"#
+    .to_string()
+}
+
+/// A lag (placed first: nothing feeds through into it), then `split.z -> gain.u` and
+/// `gain.y -> split.u`: no variable feeds back into itself (z depends on no input), yet each
+/// of split and gain has a feedthrough input driven by the other, so neither can go first.
+#[test]
+fn issue_15_a_cycle_between_components_names_only_the_components_on_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (file, xml) in [
+        ("LinearGain.fmu", common::gain_xml()),
+        ("LinearLag.fmu", common::lag_xml()),
+        ("Split.fmu", split_xml()),
+    ] {
+        std::fs::create_dir_all(dir.path().join(file)).unwrap();
+        std::fs::write(dir.path().join(file).join("modelDescription.xml"), xml).unwrap();
+    }
+    let component = |name: &str, source: &str, connectors: &[(&str, &str)]| {
+        let connectors: String = connectors
+            .iter()
+            .map(|(c, kind)| {
+                format!(r#"<ssd:Connector name="{c}" kind="{kind}"><ssc:Real/></ssd:Connector>"#)
+            })
+            .collect();
+        format!(
+            r#"<ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" source="{source}"><ssd:Connectors>{connectors}</ssd:Connectors></ssd:Component>
+"#
+        )
+    };
+    let elements = component("lag", "LinearLag.fmu", &[("u", "input"), ("y", "output")])
+        + &component(
+            "split",
+            "Split.fmu",
+            &[("u", "input"), ("y", "output"), ("z", "output")],
+        )
+        + &component("gain", "LinearGain.fmu", &[("u", "input"), ("y", "output")]);
+    let connection = |from: &str, out: &str, to: &str, inp: &str| {
+        format!(
+            r#"<ssd:Connection startElement="{from}" startConnector="{out}" endElement="{to}" endConnector="{inp}"/>
+"#
+        )
+    };
+    let wiring = connection("split", "z", "gain", "u")
+        + &connection("gain", "y", "split", "u")
+        + &connection("split", "y", "lag", "u");
+    let ssd = format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="Split"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">
+  <ssd:System name="Split">
+    <ssd:Elements>
+{elements}    </ssd:Elements>
+    <ssd:Connections>
+{wiring}    </ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+"#
+    );
+    let path = dir.path().join("split.ssd");
+    std::fs::write(&path, ssd).unwrap();
+    let system = System::open(&path, None).unwrap_or_else(|e| panic!("{e}"));
+    let result = gauss_seidel_order(&system);
+    let Err(Error::AlgebraicLoop { cycle }) = &result else {
+        panic!("a cycle between components must be refused, got {result:?}");
+    };
+    let mut named = cycle.clone();
+    named.sort();
+    assert_eq!(
+        named,
+        ["gain (direct feedthrough)", "split (direct feedthrough)"],
+        "the lag was placed; only the two components waiting for each other are on the cycle"
+    );
+}
