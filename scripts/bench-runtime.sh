@@ -1,21 +1,26 @@
 #!/usr/bin/env bash
 # Benchmark of the drive runtime on this machine (not CI): the runtime at 10 kHz on the real
-# clock with SCHED_FIFO where permitted, and Debian's cyclictest (rt-tests, installed here if
-# missing) at the same period, priority and CPU, so that the runtime's wake-up latency can be
-# read against what the OS gives any thread.
+# clock with SCHED_FIFO where permitted, and two references at the same period, priority and
+# CPU: Debian's cyclictest (rt-tests, installed here if missing) for the wake-up latency,
+# and `dualv-drive baseline` (the same cycle running a fixed workload calibrated to the
+# runtime's median execution time) for the execution time. What the baseline shows beyond
+# its median is the machine's (preemption, the host taking the vCPU, interrupts); the
+# runtime's tail beyond the baseline's is the code's.
 #
-# The two take turns in ROUNDS short rounds on the same CPU (runtime, cyclictest, runtime,
-# ...) and each side's rounds are pooled: on a shared machine the load changes within a
-# minute, and two back-to-back minutes compare the load as much as the programs. Both
-# distributions are binned alike (1 us, cyclictest's histogram), so their percentiles are
-# read the same way.
+# The three take turns in ROUNDS short rounds on the same CPU (runtime, baseline,
+# cyclictest, runtime, ...) and each side's rounds are pooled: on a shared machine the load
+# changes within a minute, and back-to-back minutes compare the load as much as the
+# programs. The latencies are binned alike (1 us, cyclictest's histogram), the execution
+# times in 0.1 us bins. The steal time of the CPU (/proc/stat, what the hypervisor ran
+# elsewhere while this guest's vCPU wanted to run) is taken over each side of each round.
 #
 #   scripts/bench-runtime.sh [SECONDS] [PRIORITY] [CPU] [ROUNDS]
 #
-# SECONDS per side (default 60), PRIORITY (80), CPU for both (default the last one: CPU 0
+# SECONDS per side (default 60), PRIORITY (80), CPU for all (default the last one: CPU 0
 # usually serves the most interrupts), ROUNDS (6). The helper threads of the runtime (logger,
 # host) stay off that CPU. Files in out/bench-runtime/: per round the runtime's CSV and
-# statistics and cyclictest's histogram, and summary.txt.
+# statistics, the baseline's CSV and report, cyclictest's histogram, steal.txt and
+# summary.txt.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -49,8 +54,31 @@ reference="core/trajectory/programs/reference.toml"
     done
 } > "$out/program.toml"
 
-echo "== $rounds rounds of ${round_s} s each: dualv-drive, then cyclictest, on CPU $cpu," \
-    "${period_us} us, SCHED_FIFO $priority"
+# Steal time of CPU $cpu so far [ticks of USER_HZ] (field 8 of its line in /proc/stat).
+steal_ticks() {
+    awk -v c="cpu$cpu" '$1 == c { print $9 }' /proc/stat
+}
+user_hz=$(getconf CLK_TCK)
+# The median of a column of a CSV (quoted header, the first row left out as in the bins).
+csv_median() {
+    awk -F, -v col="$1" '
+        NR == 1 { for (i = 1; i <= NF; i++) if ($i == "\"" col "\"") c = i; next }
+        NR > 2 { print $c }' "$2" | sort -n | awk '{ v[NR] = $1 } END { print v[int(NR / 2) + 1] }'
+}
+# Runs "$@" and appends "NAME ROUND SECONDS STEAL_TICKS" to steal.txt.
+with_steal() {
+    local name="$1" round="$2" before after t0 t1
+    shift 2
+    before=$(steal_ticks)
+    t0=$(date +%s.%N)
+    "$@"
+    t1=$(date +%s.%N)
+    after=$(steal_ticks)
+    echo "$name $round $(echo "$t1 - $t0" | bc) $((after - before))" >> "$out/steal.txt"
+}
+
+echo "== $rounds rounds of ${round_s} s each: dualv-drive, its fixed-work baseline, then" \
+    "cyclictest, on CPU $cpu, ${period_us} us, SCHED_FIFO $priority"
 for r in $(seq "$rounds"); do
     # The example config, with the watchdog relaxed so that the run lasts and every overrun
     # is counted rather than stopping the robot.
@@ -61,13 +89,18 @@ for r in $(seq "$rounds"); do
         -e "s|^stats = .*|stats = \"$out/runtime-stats-$r.json\"|" \
         -e "s|^# cpu = .*|cpu = $cpu|" \
         runtime/config/dual-v.toml > "$out/drive.toml"
-    ./target/release/dualv-drive run --clock real --config "$out/drive.toml" \
-        --program "$out/program.toml" > "$out/runtime-$r.txt"
-    # As many loops as the runtime ran cycles, so that both sides weigh the same.
+    with_steal runtime "$r" ./target/release/dualv-drive run --clock real \
+        --config "$out/drive.toml" --program "$out/program.toml" > "$out/runtime-$r.txt"
+    # As many loops as the runtime ran cycles, so that all sides weigh the same.
     cycles=$(( $(wc -l < "$out/run-$r.csv") - 2 ))
-    cyclictest -m -q -t 1 -p "$priority" -i "$period_us" -l "$cycles" \
-        -h 2000 -a "$cpu" > "$out/cyclictest-$r.txt"
-    echo "   round $r: $(grep -m1 'wake-up latency' "$out/runtime-$r.txt")"
+    median=$(csv_median execution_ns "$out/run-$r.csv")
+    with_steal baseline "$r" ./target/release/dualv-drive baseline --config "$out/drive.toml" \
+        --median-ns "$median" --cycles "$((cycles + 1))" --csv "$out/baseline-$r.csv" \
+        > "$out/baseline-$r.txt"
+    with_steal cyclictest "$r" cyclictest -m -q -t 1 -p "$priority" -i "$period_us" \
+        -l "$cycles" -h 2000 -a "$cpu" > "$out/cyclictest-$r.txt"
+    echo "   round $r: runtime $(grep -m1 'execution time' "$out/runtime-$r.txt")"
+    echo "            baseline $(grep -m1 'execution time' "$out/baseline-$r.txt")"
 done
 grep -h '^real-time' "$out/runtime-1.txt"
 
@@ -77,7 +110,7 @@ percentiles() {
         { n[$1] += $2; total += $2; if ($2 > 0 && $1 > max) max = $1 }
         END {
             split("0.5 0.99 0.999", q, " ")
-            line = sprintf("%-34s", name ":")
+            line = sprintf("%-40s", name ":")
             for (i = 1; i <= 3; i++) {
                 need = q[i] * total; seen = 0
                 for (b = 0; b <= max; b++) { seen += n[b]; if (seen >= need) break }
@@ -86,11 +119,14 @@ percentiles() {
             printf "%s max %g us (%d samples)\n", line, max * width, total
         }'
 }
-# A column of the runtime's CSVs in bins of WIDTH_NS (the first cycle, before the loop, left
-# out).
+# A column of CSVs (default the runtime's) in bins of WIDTH_NS (the first cycle, before the
+# loop, left out).
 runtime_bins() {
-    for f in "$out"/run-*.csv; do
-        awk -F, -v col="$1" -v width="$2" '
+    local col="$1" width="$2"
+    shift 2
+    [ $# -gt 0 ] || set -- "$out"/run-*.csv
+    for f in "$@"; do
+        awk -F, -v col="$col" -v width="$width" '
             NR == 1 { for (i = 1; i <= NF; i++) if ($i == "\"" col "\"") c = i; next }
             NR > 2 { print int($c / width) }' "$f"
     done | sort -n | uniq -c | awk '{ print $2, $1 }'
@@ -102,11 +138,27 @@ runtime_bins() {
         /# Histogram Overflows/ { over += $4 } /# Max Latencies/ { if ($4 + 0 > max) max = $4 + 0 }
         END { if (over > 0) print max, over + 0 }' |
         percentiles "cyclictest latency"
-    # The cycle's own work in 0.1 us bins: its goal (2 us) is finer than cyclictest's bins.
+    # The cycle's own work in 0.1 us bins: its goal (2 us) is finer than cyclictest's bins;
+    # next to it the fixed work of the same median in the same cycle: the machine's part.
     runtime_bins execution_ns 100 | percentiles "dualv-drive execution time" 0.1
-    runtime_bins io_ns 100 | percentiles "dualv-drive backend I/O (sim)" 0.1
+    runtime_bins execution_ns 100 "$out"/baseline-*.csv |
+        percentiles "fixed-work baseline execution time" 0.1
+    runtime_bins io_ns 100 | percentiles "dualv-drive I/O (sim), next tick prep" 0.1
     echo "overruns: $(cat "$out"/runtime-stats-*.json | grep -o '"overruns": *[0-9]*' |
         awk -F: '{ s += $2 } END { print s }') (runtime), cyclictest loops woken 100 us or more" \
         "late: $(cat "$out"/cyclictest-*.txt | awk '/^[0-9]/ && $1 + 0 >= 100 { s += $2 } END { print s + 0 }')"
+    # Per round: both execution times side by side, and the CPU's steal time during each.
+    echo "per round (execution p50 / p99.9 in us; steal of CPU $cpu in ms and % of the side's time):"
+    for r in $(seq "$rounds"); do
+        ex() { runtime_bins execution_ns 100 "$1" | percentiles x 0.1 |
+            awk '{ print $3 " / " $9 }'; }
+        st() { awk -v n="$1" -v r="$r" -v hz="$user_hz" '$1 == n && $2 == r {
+            printf "%g ms (%.2f %%)", $4 * 1000 / hz, $4 * 100 / hz / $3 }' "$out/steal.txt"; }
+        echo "  round $r: runtime $(ex "$out/run-$r.csv"), steal $(st runtime);" \
+            "baseline $(ex "$out/baseline-$r.csv"), steal $(st baseline)"
+    done
+    awk -v hz="$user_hz" '{ t[$1] += $3; s[$1] += $4 } END { for (n in t)
+        printf "steal of the CPU during %s: %g ms in %g s (%.3f %%)\n", n, s[n] * 1000 / hz,
+            t[n], s[n] * 100 / hz / t[n] }' "$out/steal.txt" | sort
 } | tee "$out/summary.txt"
 echo "== files in $out"

@@ -6,7 +6,8 @@
 //!   [`bus`]: the interface every backend implements.
 //! - [`config`]: the TOML configuration; [`units`]: counts and per mille to rad and N m;
 //!   [`setup`]: the tracker from the config.
-//! - [`cycle`]: the loop and its decisions; [`clock`]: monotonic or virtual time.
+//! - [`cycle`]: the loop and its decisions; [`clock`]: monotonic or virtual time;
+//!   [`baseline`]: the cycle running a fixed workload (the machine's part of its timing).
 //! - [`sim`]: simulated drives on the exact plant; [`fmu`]: those drives on a plant FMU;
 //!   [`rt`]: real-time set-up; [`session`]: runs from a config; [`host`]: the socket.
 //! - [`ethercat`]: the EtherCAT backend: its config, PDO layout and start-up plan, and with
@@ -14,6 +15,7 @@
 //! - [`telemetry`]: the ring, the logger thread, the CSV log and the timing histograms.
 #![deny(missing_docs)]
 
+pub mod baseline;
 pub mod bus;
 pub mod cia402;
 pub mod clock;

@@ -2,6 +2,9 @@
 //!
 //! - `dualv-drive run --config FILE [--clock real|virtual] [--program FILE] [--require-rt]`
 //! - `dualv-drive check --config FILE`: validates the config and builds the run, no cycle.
+//! - `dualv-drive baseline --config FILE --median-ns NS --cycles N --csv FILE`: the cycle
+//!   running a fixed workload of that median instead of the controller (the machine's part
+//!   of the execution time, as cyclictest gives the OS's part of the wake-up).
 //! - `dualv-drive ctl --socket PATH status|stats|stop|start FILE|set kp=V kd=V`.
 //!
 //! Exit status: 0 after a normal stop (program complete, stop requested), 2 after a fault
@@ -12,6 +15,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand, ValueEnum};
+use dualv_runtime::baseline::session;
 use dualv_runtime::config::Config;
 use dualv_runtime::session::{run_session, ClockKind, Options};
 use nix::sys::signal::{sigaction, SaFlags, SigAction, SigHandler, SigSet, Signal};
@@ -66,6 +70,26 @@ enum Command {
         #[arg(required = true, trailing_var_arg = true)]
         words: Vec<String>,
     },
+    /// The cycle of the config (period, priority, CPU, real-time set-up) running a fixed
+    /// workload calibrated to a median instead of the controller, to read the runtime's
+    /// execution time against: what the baseline shows beyond its median is the machine's.
+    Baseline {
+        /// The config file (TOML); only its `[cycle]` is used.
+        #[arg(long)]
+        config: PathBuf,
+        /// The workload's median execution time [ns] (the runtime's median, to compare).
+        #[arg(long)]
+        median_ns: u64,
+        /// Cycles to run after the calibration.
+        #[arg(long)]
+        cycles: usize,
+        /// Where to write each cycle's latency and execution time (CSV).
+        #[arg(long)]
+        csv: PathBuf,
+        /// Make any real-time set-up step that fails fatal.
+        #[arg(long)]
+        require_rt: bool,
+    },
     /// Validates the config and everything it names, without running.
     Check {
         /// The config file (TOML).
@@ -106,6 +130,27 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
+        Command::Baseline {
+            config,
+            median_ns,
+            cycles,
+            csv,
+            require_rt,
+        } => {
+            let measured = Config::load(&config)
+                .map_err(|e| e.to_string())
+                .and_then(|c| session(&c, median_ns, cycles, &csv, require_rt));
+            match measured {
+                Ok(report) => {
+                    print!("{report}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("dualv-drive: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
         Command::Check { config } => match check(&config) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
