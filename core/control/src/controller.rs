@@ -9,7 +9,7 @@
 //! so that a fast but well-tracked motion does not read as a velocity error.
 
 use dualv_model::dynamics::{inverse_dynamics, paper_torques, PaperFidelity};
-use dualv_model::{forward_kinematics, wrap_angle, Data, Joints, Model, Pose};
+use dualv_model::{forward_kinematics, wrap_angle, Data, Error as ModelError, Joints, Model, Pose};
 
 use crate::config::{ConfigError, ControllerConfig, Feedforward};
 use crate::fault::Fault;
@@ -32,6 +32,23 @@ pub struct Controller {
     last_pose_step: Pose,
     status: Status,
     output: TickOutput,
+    /// What [`Controller::prepare`] computed for the next tick's reference.
+    prepared: Option<Prepared>,
+}
+
+/// The part of a tick that depends on its reference alone, computed before the tick: the
+/// desired joint state (in `Controller::desired`), its acceleration and the feedforward.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Prepared {
+    /// The reference, bit for bit (`==` on floats would take -0.0 for 0.0).
+    reference: [u64; 9],
+    qddot_desired: Joints,
+    feedforward: Joints,
+}
+
+fn reference_bits(r: &Reference) -> [u64; 9] {
+    let (p, v, a) = (&r.pose, &r.velocity, &r.acceleration);
+    [p.x, p.y, p.z, v.x, v.y, v.z, a.x, a.y, a.z].map(f64::to_bits)
 }
 
 impl Controller {
@@ -50,6 +67,7 @@ impl Controller {
             error_rate: filter,
             status: Status::Idle,
             output: TickOutput::ZERO,
+            prepared: None,
         })
     }
 
@@ -83,6 +101,7 @@ impl Controller {
 
     /// Back to idle, forgetting the filters and any fault.
     pub fn reset(&mut self) {
+        self.prepared = None;
         self.status = Status::Idle;
         self.position_rate.reset();
         self.error_rate.reset();
@@ -93,6 +112,7 @@ impl Controller {
     /// tick. Refuses (and stays idle) if the robot is more than
     /// [`ControllerConfig::start_tolerance`] from it, or if `q` or the reference is invalid.
     pub fn start(&mut self, q: &Joints, first: &Reference) -> Result<(), Fault> {
+        self.prepared = None;
         check_measurement(q)?;
         self.desired
             .update(&self.model, &first.pose, &first.velocity)
@@ -147,6 +167,30 @@ impl Controller {
         }
     }
 
+    /// Computes what the tick for `reference` needs that does not depend on the measured
+    /// angles (the desired joint state by inverse kinematics, the feedforward), so that a
+    /// loop can do it after sending one tick's torque and the next tick, called with the
+    /// same reference (bit for bit), sends its own sooner. The tick's results are the same
+    /// bits as without it; a reference the model refuses is left for the tick to report,
+    /// and a tick with another reference computes its own.
+    pub fn prepare(&mut self, reference: &Reference) {
+        self.prepared = None;
+        let d = &mut self.desired;
+        if d.update(&self.model, &reference.pose, &reference.velocity)
+            .is_err()
+        {
+            return;
+        }
+        let qddot_desired = d.joint_acceleration(&reference.acceleration);
+        if let Ok(feedforward) = feedforward(&self.model, &self.config, d, reference) {
+            self.prepared = Some(Prepared {
+                reference: reference_bits(reference),
+                qddot_desired,
+                feedforward,
+            });
+        }
+    }
+
     /// The runtime state, to resume this run later with [`Controller::restore`].
     pub fn snapshot(&self) -> ControllerState {
         ControllerState {
@@ -164,6 +208,7 @@ impl Controller {
     /// original run. Refuses an invalid state and leaves the controller unchanged.
     pub fn restore(&mut self, state: &ControllerState) -> Result<(), SnapshotError> {
         state.validate()?;
+        self.prepared = None;
         self.position_rate.set_history(&state.position_rate);
         self.error_rate.set_history(&state.error_rate);
         self.last_pose = state.last_pose;
@@ -177,11 +222,20 @@ impl Controller {
         check_measurement(q)?;
         let model = &self.model;
         let config = &self.config;
-        // Desired joint state through the model (IK, Jm, Jmdot Xdot).
         let d = &mut self.desired;
-        d.update(model, &reference.pose, &reference.velocity)
-            .map_err(Fault::Reference)?;
-        let qddot_d = d.joint_acceleration(&reference.acceleration);
+        let prepared = match self.prepared.take() {
+            Some(p) if p.reference == reference_bits(reference) => Some(p),
+            _ => None,
+        };
+        let qddot_d = match &prepared {
+            Some(p) => p.qddot_desired,
+            None => {
+                // Desired joint state through the model (IK, Jm, Jmdot Xdot).
+                d.update(model, &reference.pose, &reference.velocity)
+                    .map_err(Fault::Reference)?;
+                d.joint_acceleration(&reference.acceleration)
+            }
+        };
         let error = joint_error(&d.q, q);
         for j in 0..4 {
             if error[j].abs() > config.max_joint_error {
@@ -196,21 +250,9 @@ impl Controller {
         let qdot_estimate = self.position_rate.update(q);
         let feedback = config.kp.component_mul(&error) + config.kd.component_mul(&error_rate);
 
-        let feedforward = match config.feedforward {
-            Feedforward::None => Joints::zeros(),
-            Feedforward::Exact => {
-                inverse_dynamics(model, d, &reference.acceleration).map_err(Fault::Reference)?
-            }
-            Feedforward::Paper | Feedforward::PaperNoTau3 => {
-                let fidelity = if config.feedforward == Feedforward::Paper {
-                    PaperFidelity::WithTau3
-                } else {
-                    PaperFidelity::WithoutTau3
-                };
-                paper_torques(model, d, &reference.acceleration)
-                    .map_err(Fault::Reference)?
-                    .total(fidelity)
-            }
+        let feedforward = match &prepared {
+            Some(p) => p.feedforward,
+            None => feedforward(model, config, d, reference).map_err(Fault::Reference)?,
         };
 
         // The measured configuration: pose for the Cartesian error, Jm for the projection.
@@ -256,6 +298,27 @@ impl Controller {
     }
 }
 
+/// The feedforward torque the options select, at the desired state in `d`.
+fn feedforward(
+    model: &Model,
+    config: &ControllerConfig,
+    d: &Data,
+    reference: &Reference,
+) -> Result<Joints, ModelError> {
+    match config.feedforward {
+        Feedforward::None => Ok(Joints::zeros()),
+        Feedforward::Exact => inverse_dynamics(model, d, &reference.acceleration),
+        Feedforward::Paper | Feedforward::PaperNoTau3 => {
+            let fidelity = if config.feedforward == Feedforward::Paper {
+                PaperFidelity::WithTau3
+            } else {
+                PaperFidelity::WithoutTau3
+            };
+            paper_torques(model, d, &reference.acceleration).map(|t| t.total(fidelity))
+        }
+    }
+}
+
 fn check_measurement(q: &Joints) -> Result<(), Fault> {
     match q.iter().position(|v| !v.is_finite()) {
         Some(joint) => Err(Fault::NonFiniteMeasurement { joint }),
@@ -265,4 +328,94 @@ fn check_measurement(q: &Joints) -> Result<(), Fault> {
 
 fn joint_error(q_desired: &Joints, q: &Joints) -> Joints {
     Joints::from_fn(|j, _| wrap_angle(q_desired[j] - q[j]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dualv_model::inverse_kinematics;
+
+    /// A reference moving from rest through the workspace, with its derivatives.
+    fn reference_at(model: &Model, t: f64) -> Reference {
+        let w = 2.0 * core::f64::consts::PI * 1.5;
+        let amplitude = Pose::new(0.03, -0.02, 0.08);
+        Reference {
+            pose: model.home_pose() + amplitude * (1.0 - libm::cos(w * t)),
+            velocity: amplitude * (w * libm::sin(w * t)),
+            acceleration: amplitude * (w * w * libm::cos(w * t)),
+        }
+    }
+
+    fn started(model: &Model, feedforward: Feedforward) -> Controller {
+        let mut config = ControllerConfig::for_model(model).unwrap();
+        config.feedforward = feedforward;
+        let mut c = Controller::new(model.clone(), config).unwrap();
+        let first = reference_at(model, 0.0);
+        c.start(&inverse_kinematics(model, &first.pose).unwrap(), &first)
+            .unwrap();
+        c
+    }
+
+    /// Two controllers on the same measurements (the robot lagging the reference), one
+    /// prepared before each tick, one not, for every feedforward: the same bits, tick by
+    /// tick, in the output and in the state.
+    #[test]
+    fn a_prepared_tick_is_bit_identical_to_an_unprepared_one() {
+        let model = Model::dual_v();
+        for feedforward in [
+            Feedforward::None,
+            Feedforward::Exact,
+            Feedforward::Paper,
+            Feedforward::PaperNoTau3,
+        ] {
+            let mut plain = started(&model, feedforward);
+            let mut prepared = started(&model, feedforward);
+            let mut used = 0;
+            for k in 0..400 {
+                let t = k as f64 * 1e-3;
+                let reference = reference_at(&model, t);
+                let lagging = reference_at(&model, t - 2e-3).pose;
+                let q = inverse_kinematics(&model, &lagging).unwrap();
+                prepared.prepare(&reference);
+                used += usize::from(prepared.prepared.is_some());
+                let a = *plain.tick(&q, &reference).unwrap();
+                let b = *prepared.tick(&q, &reference).unwrap();
+                let bits = |o: &TickOutput| o.values().map(f64::to_bits);
+                assert_eq!(bits(&a), bits(&b), "{feedforward:?}, tick {k}");
+                assert_eq!(plain.snapshot(), prepared.snapshot());
+                assert!(prepared.prepared.is_none(), "a preparation serves one tick");
+            }
+            assert_eq!(used, 400, "{feedforward:?}: every preparation succeeded");
+        }
+    }
+
+    /// A tick with another reference than the prepared one computes its own: the same
+    /// bits as a controller that never prepared.
+    #[test]
+    fn a_tick_with_another_reference_ignores_the_preparation() {
+        let model = Model::dual_v();
+        let mut plain = started(&model, Feedforward::Paper);
+        let mut prepared = started(&model, Feedforward::Paper);
+        let reference = reference_at(&model, 0.1);
+        let mut other = reference;
+        // The smallest change: one bit of one acceleration component.
+        other.acceleration.x = f64::from_bits(other.acceleration.x.to_bits() + 1);
+        let q = inverse_kinematics(&model, &reference_at(&model, 0.098).pose).unwrap();
+        prepared.prepare(&other);
+        let a = *plain.tick(&q, &reference).unwrap();
+        let b = *prepared.tick(&q, &reference).unwrap();
+        assert_eq!(a.values().map(f64::to_bits), b.values().map(f64::to_bits));
+    }
+
+    /// A reference the model refuses prepares nothing; the tick reports it as without.
+    #[test]
+    fn an_unreachable_reference_is_left_for_the_tick_to_report() {
+        let model = Model::dual_v();
+        let mut c = started(&model, Feedforward::Paper);
+        let far = Reference::at_rest(Pose::new(10.0, 10.0, 0.0));
+        c.prepare(&far);
+        assert!(c.prepared.is_none());
+        let q = inverse_kinematics(&model, &model.home_pose()).unwrap();
+        assert!(matches!(c.tick(&q, &far), Err(Fault::Reference(_))));
+    }
 }

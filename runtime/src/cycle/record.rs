@@ -45,8 +45,9 @@ pub struct Record {
     /// Execution time of this cycle's decisions (enabling, the tick, the checks), from the
     /// end of the read to the start of the write [ns].
     pub execution_ns: u64,
-    /// Time spent in the backend's read and write [ns] (the `sim` backend integrates its
-    /// plant in the write).
+    /// The rest of the cycle's work [ns]: the backend's read and write (the `sim` backend
+    /// integrates its plant in the write) and, after the write, the preparation of the next
+    /// tick ([`crate::cycle::Supervisor::after_write`]).
     pub io_ns: u64,
     /// Wake-up latency of this cycle [ns].
     pub latency_ns: u64,

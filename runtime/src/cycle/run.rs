@@ -1,4 +1,5 @@
-//! The cycle: sleep to an absolute deadline, read, decide, write, record. Everything it
+//! The cycle: sleep to an absolute deadline, read, decide, write, prepare the next cycle,
+//! record. Everything it
 //! touches was built before; it allocates nothing, locks nothing and logs nothing.
 
 use core::sync::atomic::{AtomicBool, Ordering};
@@ -94,6 +95,7 @@ pub fn run(
                 crate::bus::BusFault::Stale => "write not acknowledged",
             }));
         }
+        supervisor.after_write();
         let end = clock.now();
         record.latency_ns = wake.saturating_sub(deadline);
         record.execution_ns = decided.saturating_sub(read);
@@ -125,7 +127,7 @@ pub fn run(
 /// The next period boundary after `deadline` that is still ahead of `now`: after an
 /// overrun the cycle skips the deadlines it missed (the watchdog has counted it) instead of
 /// running them back to back, as cyclictest does, so one stall is one late cycle.
-fn next_deadline(deadline: u64, now: u64, period_ns: u64) -> u64 {
+pub(crate) fn next_deadline(deadline: u64, now: u64, period_ns: u64) -> u64 {
     let next = deadline + period_ns;
     if now < next {
         next

@@ -93,10 +93,10 @@ impl Supervisor {
         rx: &mut [RxPdo; DRIVES],
         record: &mut Record,
     ) {
-        for (j, pdo) in tx.iter().enumerate() {
-            record.drive_state[j] = Statusword(pdo.statusword)
-                .state()
-                .map_or(255, PowerState::code);
+        // Decoded once: the record and the running cycle's checks read the same states.
+        let states = tx.map(|pdo| Statusword(pdo.statusword).state());
+        for (code, state) in record.drive_state.iter_mut().zip(states) {
+            *code = state.map_or(255, PowerState::code);
         }
         if self.phase == Phase::Running {
             // The tick this cycle runs (or would have run, when it stops first).
@@ -109,11 +109,13 @@ impl Supervisor {
             // starts and ticks on the same measurement.
             (None, Phase::Enabling) => match self.enable_cycle(tx, fresh, stop_requested, rx) {
                 None if self.phase == Phase::Running => {
-                    self.run_cycle(tx, fresh, stop_requested, rx, record)
+                    self.run_cycle(tx, &states, fresh, stop_requested, rx, record)
                 }
                 other => other,
             },
-            (None, Phase::Running) => self.run_cycle(tx, fresh, stop_requested, rx, record),
+            (None, Phase::Running) => {
+                self.run_cycle(tx, &states, fresh, stop_requested, rx, record)
+            }
         };
         if let Some(reason) = reason {
             self.stop = Some(reason);
@@ -134,6 +136,20 @@ impl Supervisor {
         record.phase = self.phase;
     }
 
+    /// After the write: what the next cycle needs that does not depend on its measurement,
+    /// done now so that its torque goes out sooner. The next tick's reference sample is
+    /// taken here ([`Tracker::upcoming`], which that tick then uses instead of sampling
+    /// the program itself: the same value, bit for bit).
+    pub fn after_write(&mut self) {
+        if self.phase == Phase::Running {
+            self.tracker.upcoming();
+        }
+    }
+
+    // Cold: runs only until the drives are enabled; kept out of line so that the running
+    // cycle's code stays compact in the instruction cache.
+    #[cold]
+    #[inline(never)]
     fn enable_cycle(
         &mut self,
         tx: &[TxPdo; DRIVES],
@@ -167,6 +183,7 @@ impl Supervisor {
     fn run_cycle(
         &mut self,
         tx: &[TxPdo; DRIVES],
+        states: &[Option<PowerState>; DRIVES],
         fresh: Result<(), BusFault>,
         stop_requested: bool,
         rx: &mut [RxPdo; DRIVES],
@@ -183,7 +200,7 @@ impl Supervisor {
             }
             Ok(()) => {
                 self.stale = 0;
-                if let Err(reason) = self.check_drives(tx) {
+                if let Err(reason) = self.check_drives(tx, states) {
                     return Some(reason);
                 }
                 match self.joints(tx) {
@@ -193,8 +210,9 @@ impl Supervisor {
             }
         };
         self.last_q = q;
-        let out = match self.tracker.tick(&q) {
-            Ok(out) => *out,
+        // Only what the cycle sends and records, not the whole output (51 values).
+        let (torque, estimate) = match self.tracker.tick(&q) {
+            Ok(out) => (out.torque, out.pose_estimate),
             Err(Fault::TrackingError {
                 joint,
                 error,
@@ -211,13 +229,13 @@ impl Supervisor {
         let sample = self.tracker.sample();
         for j in 0..DRIVES {
             rx[j].controlword = Command::EnableOperation.word();
-            rx[j].target_torque = self.drives[j].nm_to_per_mille(out.torque[j]);
+            rx[j].target_torque = self.drives[j].nm_to_per_mille(torque[j]);
             record.q[j] = q[j];
-            record.tau[j] = out.torque[j];
+            record.tau[j] = torque[j];
         }
         for i in 0..3 {
             record.desired[i] = sample.pose[i];
-            record.estimate[i] = out.pose_estimate[i];
+            record.estimate[i] = estimate[i];
         }
         record.time = sample.time;
         record.segment = sample.segment as u32;
@@ -231,12 +249,15 @@ impl Supervisor {
         }
     }
 
-    /// Each drive must be in "operation enabled", report no fault and no torque beyond
-    /// its limit.
-    fn check_drives(&self, tx: &[TxPdo; DRIVES]) -> Result<(), StopReason> {
-        for (j, pdo) in tx.iter().enumerate() {
+    /// Each drive must be in "operation enabled" (`states`, decoded from `tx`), report no
+    /// fault and no torque beyond its limit.
+    fn check_drives(
+        &self,
+        tx: &[TxPdo; DRIVES],
+        states: &[Option<PowerState>; DRIVES],
+    ) -> Result<(), StopReason> {
+        for (j, (pdo, &state)) in tx.iter().zip(states).enumerate() {
             let word = Statusword(pdo.statusword);
-            let state = word.state();
             if word.fault() || state != Some(PowerState::OperationEnabled) {
                 return Err(StopReason::DriveFault {
                     drive: j,
