@@ -143,7 +143,8 @@ runtime_bins() {
     runtime_bins execution_ns 100 | percentiles "dualv-drive execution time" 0.1
     runtime_bins execution_ns 100 "$out"/baseline-*.csv |
         percentiles "fixed-work baseline execution time" 0.1
-    runtime_bins io_ns 100 | percentiles "dualv-drive I/O (sim), next tick prep" 0.1
+    runtime_bins io_ns 100 | percentiles "dualv-drive backend I/O (sim)" 0.1
+    runtime_bins prepare_ns 100 | percentiles "dualv-drive next tick's preparation" 0.1
     echo "overruns: $(cat "$out"/runtime-stats-*.json | grep -o '"overruns": *[0-9]*' |
         awk -F: '{ s += $2 } END { print s }') (runtime), cyclictest loops woken 100 us or more" \
         "late: $(cat "$out"/cyclictest-*.txt | awk '/^[0-9]/ && $1 + 0 >= 100 { s += $2 } END { print s + 0 }')"

@@ -37,7 +37,7 @@ fn sigterm_mid_shape_finishes_the_shape_then_stops() {
             .split(',')
             .filter_map(|v| v.parse().ok())
             .collect();
-        if fields.len() == 26 && fields[3] == 2.0 && fields[0] > 0.45 {
+        if fields.len() == 27 && fields[3] == 2.0 && fields[0] > 0.45 {
             break;
         }
         assert!(
@@ -65,9 +65,9 @@ fn sigterm_mid_shape_finishes_the_shape_then_stops() {
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
     let (last, before) = (&rows[rows.len() - 1], &rows[rows.len() - 2]);
-    // Columns: time 0, segment 3, tau 8..12, stop 25.
-    assert_eq!(last[25], 2.0, "the last record is not the requested stop");
-    assert!(rows[..rows.len() - 1].iter().all(|r| r[25] == 0.0));
+    // Columns: time 0, segment 3, tau 8..12, stop 26.
+    assert_eq!(last[26], 2.0, "the last record is not the requested stop");
+    assert!(rows[..rows.len() - 1].iter().all(|r| r[26] == 0.0));
     assert_eq!(before[3], 2.0, "the stop came during segment {}", before[3]);
     assert_eq!(last[3], 3.0, "it stopped at the rest after the shape");
     assert!((last[0] - 0.85).abs() < 1e-9, "stopped at {} s", last[0]);

@@ -59,7 +59,7 @@ fn every_record_reaches_the_log_and_the_last_is_the_stop() {
         let fields: Vec<&str> = row.split(',').collect();
         assert_eq!(fields.len(), names.len(), "row {k}");
         assert_eq!(fields[1], k.to_string(), "cycle column of row {k}");
-        let stop = fields[25];
+        let stop = fields[names.len() - 1];
         assert_eq!(stop != "0", k == rows.len() - 1, "stop column of row {k}");
     }
     // Code 5: non_finite_position in StopReason::KINDS.

@@ -191,6 +191,13 @@ impl Controller {
         }
     }
 
+    /// Whether the next tick, called with `reference`, will use a preparation of
+    /// [`Controller::prepare`] instead of computing its reference-only part: for a loop to
+    /// check that it prepared the tick it meant to.
+    pub fn is_prepared_for(&self, reference: &Reference) -> bool {
+        matches!(&self.prepared, Some(p) if p.reference == reference_bits(reference))
+    }
+
     /// The runtime state, to resume this run later with [`Controller::restore`].
     pub fn snapshot(&self) -> ControllerState {
         ControllerState {

@@ -82,6 +82,16 @@ impl Tracker {
         sample
     }
 
+    /// Samples the next tick's reference (as [`Tracker::upcoming`]) and computes the part of
+    /// that tick that does not depend on the measured angles ([`Controller::prepare`]: the
+    /// desired joint state and the feedforward), for a loop to call after it has sent a
+    /// torque, so that the next torque goes out sooner. The next tick's results are the same
+    /// bits with or without it.
+    pub fn prepare_next(&mut self) {
+        let reference = Reference::from(self.upcoming());
+        self.controller.prepare(&reference);
+    }
+
     /// The reference sample of the last tick (segment, lambda, X_d and derivatives).
     pub fn sample(&self) -> &Sample {
         &self.sample

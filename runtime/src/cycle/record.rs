@@ -45,10 +45,13 @@ pub struct Record {
     /// Execution time of this cycle's decisions (enabling, the tick, the checks), from the
     /// end of the read to the start of the write [ns].
     pub execution_ns: u64,
-    /// The rest of the cycle's work [ns]: the backend's read and write (the `sim` backend
-    /// integrates its plant in the write) and, after the write, the preparation of the next
-    /// tick ([`crate::cycle::Supervisor::after_write`]).
+    /// The backend's read and write [ns] (the `sim` backend integrates its plant in the
+    /// write; on EtherCAT, the frame's round trip).
     pub io_ns: u64,
+    /// After the write, the preparation of the next tick [ns]
+    /// ([`crate::cycle::Supervisor::after_write`]): work of this cycle that no longer delays
+    /// its torque.
+    pub prepare_ns: u64,
     /// Wake-up latency of this cycle [ns].
     pub latency_ns: u64,
     /// Set on the stop's record (the last one).
@@ -70,6 +73,7 @@ impl Record {
             drive_state: [255; DRIVES],
             execution_ns: 0,
             io_ns: 0,
+            prepare_ns: 0,
             latency_ns: 0,
             stop: None,
         }

@@ -95,11 +95,13 @@ pub fn run(
                 crate::bus::BusFault::Stale => "write not acknowledged",
             }));
         }
+        let written = clock.now();
         supervisor.after_write();
         let end = clock.now();
         record.latency_ns = wake.saturating_sub(deadline);
         record.execution_ns = decided.saturating_sub(read);
-        record.io_ns = end.saturating_sub(wake) - record.execution_ns;
+        record.io_ns = written.saturating_sub(wake) - record.execution_ns;
+        record.prepare_ns = end.saturating_sub(written);
         if let Some(reason) = watchdog.check(record.latency_ns, end.saturating_sub(wake)) {
             supervisor.latch(reason);
         }

@@ -137,12 +137,12 @@ impl Supervisor {
     }
 
     /// After the write: what the next cycle needs that does not depend on its measurement,
-    /// done now so that its torque goes out sooner. The next tick's reference sample is
-    /// taken here ([`Tracker::upcoming`], which that tick then uses instead of sampling
-    /// the program itself: the same value, bit for bit).
+    /// done now so that its torque goes out sooner: the next tick's reference sample, its
+    /// desired joint state and its feedforward ([`Tracker::prepare_next`], which that tick
+    /// then uses instead of computing them itself: the same values, bit for bit).
     pub fn after_write(&mut self) {
         if self.phase == Phase::Running {
-            self.tracker.upcoming();
+            self.tracker.prepare_next();
         }
     }
 

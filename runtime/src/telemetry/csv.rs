@@ -12,7 +12,7 @@ use crate::cycle::Record;
 /// states [`crate::cia402::PowerState::code`], `stop` is 0 or [`StopReason::code`].
 ///
 /// [`StopReason::code`]: crate::cycle::StopReason::code
-pub const COLUMNS: [&str; 25] = [
+pub const COLUMNS: [&str; 26] = [
     "cycle",
     "phase",
     "segment",
@@ -36,6 +36,7 @@ pub const COLUMNS: [&str; 25] = [
     "state4",
     "execution_ns",
     "io_ns",
+    "prepare_ns",
     "latency_ns",
     "stop",
 ];
@@ -72,8 +73,8 @@ pub fn row(line: &mut String, r: &Record) {
     }
     let _ = writeln!(
         line,
-        ",{},{},{},{stop_code}",
-        r.execution_ns, r.io_ns, r.latency_ns
+        ",{},{},{},{},{stop_code}",
+        r.execution_ns, r.io_ns, r.prepare_ns, r.latency_ns
     );
 }
 
