@@ -115,6 +115,14 @@ impl Tracker {
         }
     }
 
+    /// [`Tracker::snapshot`] into `state`, written in place (no temporary copy of the
+    /// state: the controller FMU takes one before each evaluated tick).
+    #[inline]
+    pub fn snapshot_into(&self, state: &mut TrackerState) {
+        state.next_tick = self.next_tick;
+        state.controller = self.controller.snapshot();
+    }
+
     /// Puts back a state taken by [`Tracker::snapshot`] of a tracker built with the same
     /// program, model and options (see [`Controller::restore`]). The reference sample of the
     /// last tick is recomputed exactly as [`Tracker::tick`] computed it. Refuses an invalid

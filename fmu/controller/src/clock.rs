@@ -39,6 +39,21 @@ impl TickClock {
         }
     }
 
+    /// Whether tick `tick` is reached at `t`: `tick < reached(t)`, decided without
+    /// rounding (for an integer k, k < floor(x) + 1 exactly when k <= x).
+    #[inline]
+    pub fn is_reached(&self, t: f64, tick: u64) -> bool {
+        tick as f64 <= self.periods(t) + TICK_TOLERANCE
+    }
+
+    /// The bound of the ticks strictly before `t`: tick k is before `t` exactly when
+    /// k < cutoff(t) (for an integer k, k < ceil(y) exactly when k < y), that is
+    /// `k < before(t)`, without rounding.
+    #[inline]
+    pub fn cutoff(&self, t: f64) -> f64 {
+        self.periods(t) - TICK_TOLERANCE
+    }
+
     /// Number of ticks strictly before `t` (to the tolerance): those a step that ends at
     /// `t` runs with the inputs held; the tick at `t` itself waits for the inputs set there.
     pub fn before(&self, t: f64) -> u64 {

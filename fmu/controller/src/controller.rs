@@ -1,6 +1,5 @@
 //! The controller model behind the FMI glue: parameters, program loading, the tick loop.
 
-use std::cell::Cell;
 use std::path::{Path, PathBuf};
 
 use dualv_control::{Controller, ControllerConfig, Feedforward, Status, Tracker, TrackerState};
@@ -25,13 +24,17 @@ use crate::variables::{home_q, vr, INFO};
 #[derive(Clone, Debug)]
 struct Running {
     /// The tracker. Between steps it has run the committed ticks, plus (when
-    /// `before_evaluation` is set) the tick due at the current communication point,
+    /// `evaluated` is set) the tick due at the current communication point,
     /// evaluated with the current inputs (direct feedthrough: tau at t_k comes from q at t_k,
     /// as on the drive).
     committed: Tracker,
+    /// Whether the tick due at the current point has been evaluated (and not yet committed
+    /// by `doStep`).
+    evaluated: bool,
     /// The tracker's state before that evaluated tick, to undo it when q is set again before
-    /// the step; `doStep` keeps the tick. A fixed-size copy: evaluating allocates nothing.
-    before_evaluation: Option<TrackerState>,
+    /// the step (meaningful while `evaluated`). A fixed-size copy, written in place:
+    /// evaluating allocates nothing and copies the state once.
+    before_evaluation: TrackerState,
     /// Workspace for q_d when it is read before the tick is evaluated.
     reference_data: Data,
     /// That q_d [rad], with the index of the tick it belongs to: a master reads it one value
@@ -39,9 +42,20 @@ struct Running {
     desired_joints_cache: Option<(u64, Joints)>,
     /// Whether the fault (if any) has been reported.
     fault_logged: bool,
-    /// The last answer of [`ControllerFmu::due`], for (the current time's bits, the tracker's
-    /// tick index): a master reads several outputs at one point and each asks.
-    due_cache: Cell<Option<(u64, u64, bool)>>,
+}
+
+impl Running {
+    /// Running from `tracker`, nothing evaluated.
+    fn new(tracker: Tracker, fault_logged: bool) -> Self {
+        Running {
+            before_evaluation: tracker.snapshot(),
+            committed: tracker,
+            evaluated: false,
+            reference_data: Data::new(),
+            desired_joints_cache: None,
+            fault_logged,
+        }
+    }
 }
 
 /// The DualVController model.
@@ -59,8 +73,33 @@ pub struct ControllerFmu {
     ticks_computed: u64,
 }
 
+/// The controller's plans of a Real batch ([`FmiModel::plan_reals`]).
+mod plan {
+    /// Anything else: decided value by value.
+    pub const MIXED: u32 = 0;
+    /// Outputs of which at least one needs the tick at the current point.
+    pub const TICK: u32 = 1;
+    /// Outputs that depend on time alone, q_d among them (inverse kinematics).
+    pub const TIME_ONLY: u32 = 2;
+    /// Outputs that depend on time alone and are read from the reference sample as they
+    /// are (X_d and its derivatives, lambda).
+    pub const SAMPLE: u32 = 4;
+    /// Measured angles (inputs) only.
+    pub const INPUTS: u32 = 3;
+}
+
 fn fail(message: impl Into<String>) -> ModelFailure {
     ModelFailure::error(message)
+}
+
+/// The refusal of a step that holds more than [`MAX_TICKS_PER_STEP`] ticks.
+#[cold]
+fn too_many_ticks(time: f64, step: f64, clock: &TickClock, first: u64) -> ModelFailure {
+    let ticks = clock.before(time + step).saturating_sub(first);
+    fail(format!(
+        "doStep({time:?}, {step:?}): expected at most {MAX_TICKS_PER_STEP} ticks of {:?} s in one step but it holds {ticks}",
+        clock.period
+    ))
 }
 
 fn failure_text(f: &ModelFailure) -> String {
@@ -237,14 +276,7 @@ impl ControllerFmu {
                 ));
             }
         }
-        self.running = Some(Running {
-            committed: tracker,
-            before_evaluation: None,
-            reference_data: Data::new(),
-            desired_joints_cache: None,
-            fault_logged: false,
-            due_cache: Cell::new(None),
-        });
+        self.running = Some(Running::new(tracker, false));
         Ok(())
     }
 
@@ -257,17 +289,16 @@ impl ControllerFmu {
     }
 
     /// Whether the tick at the tracker's next tick time is due at the current point.
+    #[inline]
     fn due(&self, running: &Running) -> bool {
-        let tick = running.committed.tick_index();
-        let key = (self.time.to_bits(), tick);
-        if let Some((time, index, due)) = running.due_cache.get() {
-            if (time, index) == key {
-                return due;
-            }
-        }
-        let due = tick < self.clock(running).reached(self.time);
-        running.due_cache.set(Some((key.0, key.1, due)));
-        due
+        self.clock(running)
+            .is_reached(self.time, running.committed.tick_index())
+    }
+
+    /// Whether the tick due at the current point has been evaluated.
+    #[inline]
+    fn evaluated(&self) -> bool {
+        self.running.as_ref().is_some_and(|r| r.evaluated)
     }
 
     /// The running part, started with the current values if outputs are asked for in
@@ -286,8 +317,11 @@ impl ControllerFmu {
         self.running()?;
         let due = self.running.as_ref().is_some_and(|r| self.due(r));
         let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
-        if due && running.before_evaluation.is_none() {
-            running.before_evaluation = Some(running.committed.snapshot());
+        if due && !running.evaluated {
+            running
+                .committed
+                .snapshot_into(&mut running.before_evaluation);
+            running.evaluated = true;
             // A fault latches in the tracker; it is reported when the tick is committed.
             let _ = running.committed.tick(&q);
             self.ticks_computed += 1;
@@ -298,10 +332,10 @@ impl ControllerFmu {
     /// Undoes the evaluated tick (the inputs it used have changed).
     fn discard_evaluation(&mut self) -> Result<(), ModelFailure> {
         if let Some(running) = self.running.as_mut() {
-            if let Some(before) = running.before_evaluation.take() {
+            if std::mem::take(&mut running.evaluated) {
                 running
                     .committed
-                    .restore(&before)
+                    .restore(&running.before_evaluation)
                     .map_err(|e| fail(format!("cannot undo the evaluated tick: {e}")))?;
             }
         }
@@ -314,7 +348,7 @@ impl ControllerFmu {
         self.running()?;
         let due = self.running.as_ref().is_some_and(|r| self.due(r));
         let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
-        Ok((due && running.before_evaluation.is_none()).then_some(&mut running.committed))
+        Ok((due && !running.evaluated).then_some(&mut running.committed))
     }
 
     /// Real outputs that depend only on time (q_d, X_d and derivatives, lambda; `vrs` must
@@ -341,6 +375,30 @@ impl ControllerFmu {
             };
         }
         Ok(true)
+    }
+
+    /// [`ControllerFmu::pending_reals`] of outputs copied from the reference sample as
+    /// they are (no q_d: `vrs` are such): one sample, no copy of it.
+    fn pending_samples(&mut self, vrs: &[u32], values: &mut [f64]) -> bool {
+        let pending = self
+            .running
+            .as_ref()
+            .is_some_and(|r| !r.evaluated && self.due(r));
+        let Some(running) = self.running.as_mut().filter(|_| pending) else {
+            return false;
+        };
+        let s = running.committed.upcoming();
+        for (r, out) in vrs.iter().zip(values.iter_mut()) {
+            *out = match Output::decode(*r) {
+                Some(Output::DesiredPose(i)) => s.pose[i],
+                Some(Output::DesiredVelocity(i)) => s.velocity[i],
+                Some(Output::DesiredAcceleration(i)) => s.acceleration[i],
+                Some(Output::Lambda) => s.lambda,
+                // Not in such a batch (plan_reals): the general path decides.
+                _ => return false,
+            };
+        }
+        true
     }
 
     /// q_d [rad] of `sample`, the one of tick `tick`: inverse kinematics, once per tick.
@@ -390,7 +448,7 @@ impl ControllerFmu {
             return Err(fail(format!("no Real with value reference {r}")));
         };
         if let Some(running) = &self.running {
-            if running.before_evaluation.is_some() {
+            if running.evaluated {
                 return Ok(Self::tick_real(&running.committed, output));
             }
         }
@@ -474,7 +532,7 @@ impl FmiModel for ControllerFmu {
             }
             return Ok(());
         }
-        let evaluated = (self.running.as_ref()).is_some_and(|r| r.before_evaluation.is_some());
+        let evaluated = self.evaluated();
         if !evaluated && time_only && self.pending_reals(vrs, values)? {
             return Ok(());
         }
@@ -486,6 +544,80 @@ impl FmiModel for ControllerFmu {
             if let Some(o) = Output::decode(*r) {
                 *out = Self::tick_real(tracker, o);
             }
+        }
+        Ok(())
+    }
+
+    fn plan_reals(vrs: &[u32]) -> u32 {
+        if vrs.iter().all(|r| input_index(*r).is_some()) {
+            return plan::INPUTS;
+        }
+        let mut time_only = true;
+        for r in vrs {
+            match Output::decode(*r) {
+                Some(o) => time_only &= o.time_only(),
+                None => return plan::MIXED,
+            }
+        }
+        let joints = vrs
+            .iter()
+            .any(|r| matches!(Output::decode(*r), Some(Output::DesiredJoint(_))));
+        match (time_only, joints) {
+            (true, false) => plan::SAMPLE,
+            (true, true) => plan::TIME_ONLY,
+            (false, _) => plan::TICK,
+        }
+    }
+
+    fn get_planned_reals(
+        &mut self,
+        plan: u32,
+        vrs: &[u32],
+        values: &mut [f64],
+    ) -> Result<(), ModelFailure> {
+        // The batch was decided once: only the tick's state is asked here.
+        let known = [plan::TICK, plan::TIME_ONLY, plan::SAMPLE].contains(&plan);
+        if self.running.is_none() || !known {
+            return self.get_reals(vrs, values);
+        }
+        let evaluated = self.evaluated();
+        if plan == plan::SAMPLE && !evaluated && self.pending_samples(vrs, values) {
+            return Ok(());
+        }
+        if plan != plan::TICK && !evaluated && self.pending_reals(vrs, values)? {
+            return Ok(());
+        }
+        let tracker = match &self.running {
+            Some(running) if evaluated => &running.committed,
+            _ => self.current()?,
+        };
+        for (r, out) in vrs.iter().zip(values.iter_mut()) {
+            if let Some(o) = Output::decode(*r) {
+                *out = Self::tick_real(tracker, o);
+            }
+        }
+        Ok(())
+    }
+
+    fn set_planned_reals(
+        &mut self,
+        plan: u32,
+        vrs: &[u32],
+        values: &[f64],
+    ) -> Result<(), ModelFailure> {
+        if plan != plan::INPUTS {
+            return self.set_reals(vrs, values);
+        }
+        // Measured angles only: written, the evaluated tick undone once if any changed.
+        let mut changed = false;
+        for (r, value) in vrs.iter().zip(values) {
+            if let Some(i) = input_index(*r) {
+                changed |= self.q[i].to_bits() != value.to_bits();
+                self.q[i] = *value;
+            }
+        }
+        if changed {
+            self.discard_evaluation()?;
         }
         Ok(())
     }
@@ -613,36 +745,29 @@ impl FmiModel for ControllerFmu {
         self.time = time;
         // The usual case: the tick of this point was evaluated when tau was read, and
         // current() would find nothing to do.
-        let evaluated = self
-            .running
-            .as_ref()
-            .is_some_and(|r| r.before_evaluation.is_some());
-        if !evaluated {
+        if !self.evaluated() {
             self.current()?;
         }
         let q = self.q;
         let start_time = self.start_time;
         let clock = self.clock(self.running.as_ref().ok_or_else(Self::not_ready)?);
-        let end = clock.before(time + step);
-        let ticks = end.saturating_sub(
-            self.running
-                .as_ref()
-                .map_or(0, |r| r.committed.tick_index()),
-        );
-        if ticks > MAX_TICKS_PER_STEP {
-            return Err(fail(format!(
-                "doStep({time:?}, {step:?}): expected at most {MAX_TICKS_PER_STEP} ticks of {:?} s in one step but it holds {ticks}",
-                clock.period
-            )));
+        // Ticks k < end run inside the step (compared as f64: no rounding per step).
+        let end = clock.cutoff(time + step);
+        let first = self
+            .running
+            .as_ref()
+            .map_or(0, |r| r.committed.tick_index());
+        if end > (first + MAX_TICKS_PER_STEP) as f64 {
+            return Err(too_many_ticks(time, step, &clock, first));
         }
         let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
         let mut fault = None;
-        if running.before_evaluation.take().is_some() {
+        if std::mem::take(&mut running.evaluated) {
             // The evaluated tick stands.
             fault = fault.or(Self::new_fault(running).map(|m| (time, m)));
         }
         // Ticks inside the step see the inputs held (zero-order hold).
-        while running.committed.tick_index() < end {
+        while (running.committed.tick_index() as f64) < end {
             let t = start_time + running.committed.time();
             let _ = running.committed.tick(&q);
             self.ticks_computed += 1;
@@ -667,9 +792,11 @@ impl FmiModel for ControllerFmu {
             Some(r) => {
                 out.bool(true);
                 // Without the evaluated tick, which is recomputed from the saved q.
-                let state = r
-                    .before_evaluation
-                    .unwrap_or_else(|| r.committed.snapshot());
+                let state = if r.evaluated {
+                    r.before_evaluation
+                } else {
+                    r.committed.snapshot()
+                };
                 state.encode(out);
             }
         }
@@ -703,14 +830,7 @@ impl FmiModel for ControllerFmu {
                 })?;
             // A fault before the snapshot was reported when it happened.
             let fault_logged = matches!(tracker.status(), Status::Faulted(_));
-            self.running = Some(Running {
-                committed: tracker,
-                before_evaluation: None,
-                reference_data: Data::new(),
-                desired_joints_cache: None,
-                fault_logged,
-                due_cache: Cell::new(None),
-            });
+            self.running = Some(Running::new(tracker, fault_logged));
         }
         Ok(())
     }

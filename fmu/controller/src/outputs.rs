@@ -103,8 +103,9 @@ const TABLE: [Option<Output>; TABLE_LEN] = {
 };
 
 /// Position of `r` in `block`.
+#[inline]
 fn index_in(block: &[u32], r: u32) -> Option<usize> {
-    block.iter().position(|b| *b == r)
+    dualv_fmi2::variable::block_index(block, r)
 }
 
 impl Output {

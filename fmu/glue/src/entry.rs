@@ -44,6 +44,7 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 ///
 /// # Safety
 /// `c` is NULL or a pointer returned by [`instantiate`] for the same `M` and not yet freed.
+#[inline(always)]
 unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
     if c.is_null() || !c.cast::<Instance<M>>().is_aligned() {
         return None;
@@ -55,10 +56,12 @@ unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>
 }
 
 /// Runs `op` on the instance if its state is in `allowed`, catching panics; every refusal is
-/// logged and moves the instance to the error state.
+/// logged and moves the instance to the error state. The usual path is a mask test and
+/// `op`: logging, messages and refusals are out of line.
 ///
 /// # Safety
 /// As for [`instance`].
+#[inline(always)]
 unsafe fn call<M: Model>(
     c: fmi2Component,
     function: &'static str,
@@ -71,33 +74,63 @@ unsafe fn call<M: Model>(
     };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         if inst.logger.is_enabled(Category::Calls) {
-            inst.logger.log(Status::Ok, Category::Calls, function);
+            log_call(inst, function);
         }
         if !allowed.contains(inst.state) {
-            let e = CallError::IllegalState {
-                function,
-                expected: allowed,
-                actual: inst.state,
-            };
-            return inst.refuse(&e);
+            return illegal_state(inst, function, allowed);
         }
         match op(&mut *inst) {
             Ok(status) => status,
-            Err(e) => inst.refuse(&e),
+            Err(e) => refuse(inst, &e),
         }
     }));
     match outcome {
         Ok(status) => status.to_c(),
-        Err(payload) => {
-            let e = CallError::Panic {
-                function,
-                message: panic_message(payload.as_ref()),
-            };
-            // Logging can only panic on allocation failure; then give up quietly.
-            let _ = catch_unwind(AssertUnwindSafe(|| inst.refuse(&e)));
-            Status::Error.to_c()
-        }
+        Err(payload) => panicked(inst, function, payload),
     }
+}
+
+#[cold]
+#[inline(never)]
+fn log_call<M: Model>(inst: &Instance<M>, function: &'static str) {
+    inst.logger.log(Status::Ok, Category::Calls, function);
+}
+
+#[cold]
+#[inline(never)]
+fn illegal_state<M: Model>(
+    inst: &mut Instance<M>,
+    function: &'static str,
+    expected: StateMask,
+) -> Status {
+    let e = CallError::IllegalState {
+        function,
+        expected,
+        actual: inst.state,
+    };
+    inst.refuse(&e)
+}
+
+#[cold]
+#[inline(never)]
+fn refuse<M: Model>(inst: &mut Instance<M>, e: &CallError) -> Status {
+    inst.refuse(e)
+}
+
+#[cold]
+#[inline(never)]
+fn panicked<M: Model>(
+    inst: &mut Instance<M>,
+    function: &'static str,
+    payload: Box<dyn std::any::Any + Send>,
+) -> fmi2Status {
+    let e = CallError::Panic {
+        function,
+        message: panic_message(payload.as_ref()),
+    };
+    // Logging can only panic on allocation failure; then give up quietly.
+    let _ = catch_unwind(AssertUnwindSafe(|| inst.refuse(&e)));
+    Status::Error.to_c()
 }
 
 /// A slice from a C array: empty for length 0 (whatever the pointer), else the pointer
@@ -105,6 +138,7 @@ unsafe fn call<M: Model>(
 ///
 /// # Safety
 /// A non-NULL `ptr` points to `len` valid `T` that outlive `'a`.
+#[inline(always)]
 unsafe fn input<'a, T>(
     ptr: *const T,
     len: usize,
@@ -123,6 +157,7 @@ unsafe fn input<'a, T>(
 ///
 /// # Safety
 /// A non-NULL `ptr` points to `len` writable `T`, not aliased during the call.
+#[inline(always)]
 unsafe fn output<'a, T>(
     ptr: *mut T,
     len: usize,
@@ -137,6 +172,7 @@ unsafe fn output<'a, T>(
     Ok(unsafe { core::slice::from_raw_parts_mut(ptr, len) })
 }
 
+#[inline(always)]
 fn check_array<T>(
     ptr: *const T,
     len: usize,

@@ -8,6 +8,7 @@
 use std::collections::HashSet;
 use std::ffi::CString;
 
+use crate::batch::{BatchMemo, Direction};
 use crate::codec::{fnv1a, CodecError, Frame, ReadError, StateWriter};
 use crate::error::CallError;
 use crate::logging::{to_c_string, Category, Logger};
@@ -51,6 +52,8 @@ pub struct Instance<M: Model> {
     /// variable table (`None` where there is none): every Get and Set checks each
     /// reference, and masters call them every step.
     rows: Vec<Option<IndexedRow>>,
+    /// The Real batches found valid lately, with their plans: a master repeats them.
+    batches: BatchMemo,
 }
 
 /// A variable's row in the table, its accessor family and the states it may be set in
@@ -129,6 +132,7 @@ impl<M: Model> Instance<M> {
             strings: Vec::new(),
             snapshots: HashSet::new(),
             rows: index_rows(M::INFO.variables),
+            batches: BatchMemo::default(),
         })
     }
 
@@ -360,17 +364,64 @@ impl<M: Model> Instance<M> {
         move |failure| CallError::Model { function, failure }
     }
 
-    /// fmi2GetReal: every value reference is checked, then the model reads the batch.
+    /// fmi2GetReal: every value reference is checked (once per batch that a master
+    /// repeats), then the model reads the batch.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<Status, CallError> {
         const F: &str = "fmi2GetReal";
         let n = vrs.len().min(values.len());
-        for vr in &vrs[..n] {
-            self.check_gettable(F, *vr, Access::Real)?;
-        }
+        let (vrs, values) = (&vrs[..n], &mut values[..n]);
+        let plan = match self
+            .batches
+            .find(Direction::Get, Access::Real, self.state, vrs)
+        {
+            Some(plan) => plan,
+            None => self.new_real_batch(F, Direction::Get, vrs)?,
+        };
         self.model
-            .get_reals(&vrs[..n], &mut values[..n])
+            .get_planned_reals(plan, vrs, values)
             .map_err(Self::model_error(F))?;
         Ok(Status::Ok)
+    }
+
+    /// Checks a Real batch not seen before, reference by reference, and remembers it with
+    /// the model's plan of it.
+    #[inline(never)]
+    fn new_real_batch(
+        &mut self,
+        function: &'static str,
+        direction: Direction,
+        vrs: &[u32],
+    ) -> Result<u32, CallError> {
+        let settable = match direction {
+            Direction::Get => {
+                for vr in vrs {
+                    self.check_gettable(function, *vr, Access::Real)?;
+                }
+                StateMask::of(&[])
+            }
+            Direction::Set => {
+                self.check_settable(function, vrs, Access::Real)?;
+                self.settable_states(vrs)
+            }
+        };
+        let plan = M::plan_reals(vrs);
+        self.batches
+            .remember(direction, Access::Real, settable, vrs, plan);
+        Ok(plan)
+    }
+
+    /// The states in which every one of `vrs` (each a variable, checked) may be set.
+    fn settable_states(&self, vrs: &[u32]) -> StateMask {
+        let all = StateMask::of(&SETTABLE_STATES);
+        vrs.iter().fold(all, |mask, vr| {
+            let states = match self.rows.get(*vr as usize) {
+                Some(Some(r)) => r.settable,
+                _ => M::INFO
+                    .variable(*vr)
+                    .map_or(StateMask::of(&[]), settable_mask),
+            };
+            mask.and(states)
+        })
     }
 
     /// fmi2GetInteger.
@@ -406,13 +457,20 @@ impl<M: Model> Instance<M> {
         Ok(&self.strings)
     }
 
-    /// fmi2SetReal: every value reference is checked, then the model writes the batch.
+    /// fmi2SetReal: every value reference is checked (once per batch that a master
+    /// repeats, in each state), then the model writes the batch.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<Status, CallError> {
         const F: &str = "fmi2SetReal";
-        self.check_settable(F, vrs, Access::Real)?;
+        let plan = match self
+            .batches
+            .find(Direction::Set, Access::Real, self.state, vrs)
+        {
+            Some(plan) => plan,
+            None => self.new_real_batch(F, Direction::Set, vrs)?,
+        };
         let n = vrs.len().min(values.len());
         self.model
-            .set_reals(&vrs[..n], &values[..n])
+            .set_planned_reals(plan, &vrs[..n], &values[..n])
             .map_err(Self::model_error(F))?;
         Ok(Status::Ok)
     }
@@ -466,11 +524,7 @@ impl<M: Model> Instance<M> {
             });
         }
         if self.logger.is_enabled(Category::Calls) {
-            self.logger.log(
-                Status::Ok,
-                Category::Calls,
-                &format!("fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?})"),
-            );
+            self.log_step(time, step);
         }
         match self.with_log("fmi2DoStep", |m, _, log| m.do_step(time, step, log)) {
             Ok(((), status)) => {
@@ -494,6 +548,18 @@ impl<M: Model> Instance<M> {
             }
             Err(e) => Err(e),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn log_step(&self, time: f64, step: f64) {
+        self.logger.log(
+            Status::Ok,
+            Category::Calls,
+            &format!(
+                "fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?})"
+            ),
+        );
     }
 
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime).

@@ -18,6 +18,7 @@
 //! - no global state: each instance owns all it uses.
 #![deny(missing_docs)]
 
+pub mod batch;
 pub mod codec;
 #[cfg(feature = "conformance")]
 pub mod conformance;

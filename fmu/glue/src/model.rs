@@ -147,6 +147,34 @@ pub trait Model: Clone + Send + 'static {
         }
         Ok(())
     }
+    /// Decodes a batch of Reals once (each a Real of [`Model::INFO`], checked): what the
+    /// model would otherwise decide at every call, such as which part of its state the batch
+    /// reads. The glue keeps the answer for as long as a master repeats the batch (the same
+    /// references in the same order) and passes it to [`Model::get_planned_reals`] and
+    /// [`Model::set_planned_reals`] instead of checking each reference again. By default 0.
+    fn plan_reals(_vrs: &[u32]) -> u32 {
+        0
+    }
+    /// [`Model::get_reals`] of a batch that [`Model::plan_reals`] made `plan` of. By
+    /// default [`Model::get_reals`].
+    fn get_planned_reals(
+        &mut self,
+        _plan: u32,
+        vrs: &[u32],
+        values: &mut [f64],
+    ) -> Result<(), ModelFailure> {
+        self.get_reals(vrs, values)
+    }
+    /// [`Model::set_reals`] of a batch that [`Model::plan_reals`] made `plan` of. By
+    /// default [`Model::set_reals`].
+    fn set_planned_reals(
+        &mut self,
+        _plan: u32,
+        vrs: &[u32],
+        values: &[f64],
+    ) -> Result<(), ModelFailure> {
+        self.set_reals(vrs, values)
+    }
     /// Reads an Integer or Enumeration.
     fn get_integer(&mut self, vr: u32) -> Result<i32, ModelFailure>;
     /// Writes an Integer or Enumeration that may be set now.

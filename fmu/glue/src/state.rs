@@ -92,7 +92,13 @@ impl StateMask {
         StateMask(bits)
     }
 
+    /// The states in both sets.
+    pub const fn and(self, other: StateMask) -> StateMask {
+        StateMask(self.0 & other.0)
+    }
+
     /// Whether `state` is in the set.
+    #[inline]
     pub const fn contains(self, state: FmuState) -> bool {
         self.0 & state.bit() != 0
     }

@@ -389,3 +389,33 @@ impl ModelInfo {
         crate::xml::guid(self)
     }
 }
+
+/// Position of value reference `r` in `block` (the references of an array variable's
+/// elements). Inline and direct when the block is consecutive, as value references of
+/// arrays usually are (one subtraction, one compare), else searched.
+#[inline]
+pub fn block_index(block: &[u32], r: u32) -> Option<usize> {
+    let first = *block.first()?;
+    let i = r.wrapping_sub(first) as usize;
+    if block.get(i) == Some(&r) {
+        return Some(i);
+    }
+    block.iter().position(|b| *b == r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::block_index;
+
+    #[test]
+    fn block_index_finds_every_element_of_consecutive_and_scattered_blocks_and_nothing_else() {
+        for block in [&[11u32, 12, 13, 14][..], &[7, 3, 40, 8], &[5], &[]] {
+            for (i, r) in block.iter().enumerate() {
+                assert_eq!(block_index(block, *r), Some(i), "{r} in {block:?}");
+            }
+            for r in [0, 1, 2, 4, 6, 9, 10, 15, 39, 41, u32::MAX] {
+                assert_eq!(block_index(block, r), None, "{r} in {block:?}");
+            }
+        }
+    }
+}

@@ -15,8 +15,9 @@ use crate::parameters::{Parameters, MIN_MAX_STEP};
 use crate::variables::{vr, INFO, MAX_SUBSTEPS_PER_STEP};
 
 /// Position of `r` in `block`.
+#[inline]
 fn index_in(block: &[u32], r: u32) -> Option<usize> {
-    block.iter().position(|b| *b == r)
+    dualv_fmi2::variable::block_index(block, r)
 }
 
 /// A block of Real outputs; with a component index, one output.
@@ -97,6 +98,19 @@ pub struct Plant {
     /// Kinematics at the state (the outputs q, qdot come from here), and the integrator's
     /// workspace during a step: a step that fails puts the kinematics at the state back.
     data: Data,
+    /// The last [`substeps`] asked: (step bits, max_step bits, sub-steps). A master steps
+    /// by the same h every time.
+    last_substeps: (u64, u64, usize),
+}
+
+/// The plant's plans of a Real batch ([`FmiModel::plan_reals`]).
+mod plan {
+    /// Anything else: decided value by value.
+    pub const MIXED: u32 = 0;
+    /// Outputs only.
+    pub const OUTPUTS: u32 = 1;
+    /// Torques (inputs) only.
+    pub const TORQUES: u32 = 2;
 }
 
 fn describe(e: &ModelError) -> String {
@@ -255,6 +269,7 @@ impl FmiModel for Plant {
             state: PlantState::at_rest(Pose::zeros()),
             tau: Joints::zeros(),
             data: Data::new(),
+            last_substeps: (0, 0, 0),
         })
     }
 
@@ -282,6 +297,50 @@ impl FmiModel for Plant {
                 Some((output, i)) if self.built => self.output(output)[i],
                 _ => self.get_real(*r)?,
             };
+        }
+        Ok(())
+    }
+
+    fn plan_reals(vrs: &[u32]) -> u32 {
+        if vrs.iter().all(|r| Output::decode(*r).is_some()) {
+            plan::OUTPUTS
+        } else if vrs.iter().all(|r| index_in(&vr::TAU, *r).is_some()) {
+            plan::TORQUES
+        } else {
+            plan::MIXED
+        }
+    }
+
+    fn get_planned_reals(
+        &mut self,
+        plan: u32,
+        vrs: &[u32],
+        values: &mut [f64],
+    ) -> Result<(), ModelFailure> {
+        if plan != plan::OUTPUTS || !self.built {
+            return self.get_reals(vrs, values);
+        }
+        for (r, out) in vrs.iter().zip(values.iter_mut()) {
+            if let Some((output, i)) = Output::decode(*r) {
+                *out = self.output(output)[i];
+            }
+        }
+        Ok(())
+    }
+
+    fn set_planned_reals(
+        &mut self,
+        plan: u32,
+        vrs: &[u32],
+        values: &[f64],
+    ) -> Result<(), ModelFailure> {
+        if plan != plan::TORQUES || !values.iter().all(|v| v.is_finite()) {
+            return self.set_reals(vrs, values);
+        }
+        for (r, value) in vrs.iter().zip(values) {
+            if let Some(i) = index_in(&vr::TAU, *r) {
+                self.tau[i] = *value;
+            }
         }
         Ok(())
     }
@@ -377,7 +436,15 @@ impl FmiModel for Plant {
     }
 
     fn do_step(&mut self, time: f64, step: f64, _log: &mut Log<'_>) -> Result<(), ModelFailure> {
-        let n = substeps(step, self.params.max_step);
+        let key = (step.to_bits(), self.params.max_step.to_bits());
+        let n = match self.last_substeps {
+            (s, m, n) if n > 0 && (s, m) == key => n,
+            _ => {
+                let n = substeps(step, self.params.max_step);
+                self.last_substeps = (key.0, key.1, n);
+                n
+            }
+        };
         if n > MAX_SUBSTEPS_PER_STEP {
             return Err(ModelFailure::error(format!(
                 "doStep({time:?}, {step:?}): expected at most {MAX_SUBSTEPS_PER_STEP} RK4 sub-steps of max_step = {:?} s in one step but it needs {n}",
