@@ -177,6 +177,8 @@ struct Gets {
     boolean: Batch<bool, usize>,
     /// String outputs (recorded only): value references and slots.
     string: (Vec<u32>, Vec<usize>),
+    /// Whether only Reals are read (the usual case: one batch, nothing else to look at).
+    reals_only: bool,
 }
 
 /// The `(value reference, link)` of the transfers of each base type (Enumerations with
@@ -198,11 +200,13 @@ fn by_type<L>(transfers: &[Transfer], link: impl Fn(&Transfer) -> L) -> [Vec<(u3
 impl Gets {
     fn new(instance: &Instance, transfers: &[Transfer]) -> Self {
         let [real, integer, boolean, string] = by_type(transfers, |t| t.slot);
+        let reals_only = integer.is_empty() && boolean.is_empty() && string.is_empty();
         Gets {
             real: Batch::new(instance, real),
             integer: Batch::new(instance, integer),
             boolean: Batch::new(instance, boolean),
             string: string.into_iter().unzip(),
+            reals_only,
         }
     }
 
@@ -213,7 +217,11 @@ impl Gets {
             && self.string.0.is_empty()
     }
 
+    #[inline]
     fn run(&mut self, instance: &mut Instance, values: &mut Values) -> Result<()> {
+        if self.reals_only {
+            return self.real.get(instance, values);
+        }
         self.real.get(instance, values)?;
         self.integer.get(instance, values)?;
         self.boolean.get(instance, values)?;
@@ -233,16 +241,20 @@ struct Sets {
     real: Batch<f64, Source>,
     integer: Batch<i32, Source>,
     boolean: Batch<bool, Source>,
+    /// Whether only Reals are set.
+    reals_only: bool,
 }
 
 impl Sets {
     fn new(instance: &Instance, transfers: &[Transfer]) -> Self {
         // The plan drives no String input (the system refuses such connections).
         let [real, integer, boolean, _] = by_type(transfers, |t| (t.slot, t.factor, t.offset));
+        let reals_only = integer.is_empty() && boolean.is_empty();
         Sets {
             real: Batch::new(instance, real),
             integer: Batch::new(instance, integer),
             boolean: Batch::new(instance, boolean),
+            reals_only,
         }
     }
 
@@ -250,7 +262,11 @@ impl Sets {
         self.real.links.is_empty() && self.integer.links.is_empty() && self.boolean.links.is_empty()
     }
 
+    #[inline]
     fn run(&mut self, instance: &mut Instance, values: &Values) -> Result<()> {
+        if self.reals_only {
+            return self.real.set(instance, values);
+        }
         self.real.set(instance, values)?;
         self.integer.set(instance, values)?;
         self.boolean.set(instance, values)

@@ -883,8 +883,23 @@ impl Instance {
         self.feedthrough.prepare(Space::of(base_type), refs)
     }
 
-    /// [`Instance::get_real`] of prepared Real references: the same checks and errors.
+    /// [`Instance::get_real`] of prepared Real references: the same checks and errors. The
+    /// usual case (stepComplete, the batch allowed) is decided inline.
+    #[inline]
     pub fn get_real_prepared(&mut self, refs: &PreparedRefs, values: &mut [f64]) -> Result<()> {
+        let usual = refs.space == Space::Real
+            && refs.refs.len() == values.len()
+            && self.state == InstanceState::StepComplete
+            && (!self.feedthrough.any_set || self.feedthrough.allows_prepared(refs));
+        if !usual {
+            return self.get_real_prepared_checked(refs, values);
+        }
+        self.call_get_real(&refs.refs, values)
+    }
+
+    /// [`Instance::get_real_prepared`] outside the usual case, every check in order.
+    #[inline(never)]
+    fn get_real_prepared_checked(&mut self, refs: &PreparedRefs, values: &mut [f64]) -> Result<()> {
         const F: &str = "fmi2GetReal";
         self.length_check(F, refs.refs.len(), values.len())?;
         self.prepared_space(F, refs, Space::Real)?;
@@ -895,8 +910,25 @@ impl Instance {
         self.call_get_real(&refs.refs, values)
     }
 
-    /// [`Instance::set_real`] of prepared Real references: the same checks and errors.
+    /// [`Instance::set_real`] of prepared Real references: the same checks and errors. The
+    /// usual case (stepComplete) is decided inline.
+    #[inline]
     pub fn set_real_prepared(&mut self, refs: &PreparedRefs, values: &[f64]) -> Result<()> {
+        let usual = refs.space == Space::Real
+            && refs.refs.len() == values.len()
+            && self.state == InstanceState::StepComplete;
+        if !usual {
+            return self.set_real_prepared_checked(refs, values);
+        }
+        if !refs.refs.is_empty() {
+            self.feedthrough.note_prepared(refs);
+        }
+        self.call_set_real(&refs.refs, values)
+    }
+
+    /// [`Instance::set_real_prepared`] outside the usual case, every check in order.
+    #[inline(never)]
+    fn set_real_prepared_checked(&mut self, refs: &PreparedRefs, values: &[f64]) -> Result<()> {
         const F: &str = "fmi2SetReal";
         self.length_check(F, refs.refs.len(), values.len())?;
         self.prepared_space(F, refs, Space::Real)?;
@@ -926,6 +958,7 @@ impl Instance {
         ))
     }
 
+    #[inline]
     fn call_get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<()> {
         if refs.is_empty() {
             return Ok(());
@@ -943,6 +976,7 @@ impl Instance {
         self.check_ok("fmi2GetReal", s)
     }
 
+    #[inline]
     fn call_set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<()> {
         if refs.is_empty() {
             return Ok(());
@@ -1109,6 +1143,15 @@ impl Instance {
         let raw =
             unsafe { (self.binary.functions.do_step)(self.raw(), current_time, step_size, 1) };
         self.feedthrough.clear();
+        if raw == RAW_OK {
+            return Ok(StepOutcome::Completed);
+        }
+        self.step_outcome(raw)
+    }
+
+    /// What a `fmi2DoStep` that did not return fmi2OK achieved.
+    #[inline(never)]
+    fn step_outcome(&mut self, raw: RawStatus) -> Result<StepOutcome> {
         match Status::from_raw(raw) {
             Status::Discard => {
                 self.state = InstanceState::StepFailed;

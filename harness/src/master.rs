@@ -216,7 +216,7 @@ impl<'a> Run<'a> {
 
     fn record(&self, result: &mut SimulationResult, t: f64) {
         let numbers = &self.values.numbers;
-        result.push_row(t, self.number_slots.iter().map(|&s| numbers[s]));
+        result.push_row(t, &self.number_slots, numbers);
         if !self.text_slots.is_empty() {
             let texts = self
                 .text_slots

@@ -89,14 +89,16 @@ impl SimulationResult {
         }
     }
 
-    /// A row of the numeric columns (String columns take no value here).
-    pub(crate) fn push_row(&mut self, time: f64, values: impl Iterator<Item = f64>) {
+    /// A row of the numeric columns (String columns take no value here): `numbers[s]` for
+    /// each of `slots`, copied straight when no column is a String.
+    #[inline]
+    pub(crate) fn push_row(&mut self, time: f64, slots: &[usize], numbers: &[f64]) {
         self.data.push(time);
         if !self.has_texts {
-            self.data.extend(values);
+            self.data.extend(slots.iter().map(|&s| numbers[s]));
             return;
         }
-        let mut values = values;
+        let mut values = slots.iter().map(|&s| numbers[s]);
         for t in &self.types {
             let v = match t {
                 BaseType::String => 0.0,
