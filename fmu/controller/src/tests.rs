@@ -523,3 +523,76 @@ fn issue_13_batched_calls_tick_as_value_by_value_calls() {
         assert_eq!(ticks, u64::from(expected), "set q first: {set_first}");
     }
 }
+
+/// Reads `vrs` one value reference at a time (the path without batch plans), as bits.
+fn read_one_by_one(c: &mut ControllerFmu, vrs: &[u32]) -> Vec<u64> {
+    vrs.iter()
+        .map(|r| c.get_real(*r).unwrap().to_bits())
+        .collect()
+}
+
+/// Reads `vrs` as a planned batch (what the glue does with a batch it has seen), as bits.
+fn read_planned(c: &mut ControllerFmu, vrs: &[u32]) -> Vec<u64> {
+    let mut values = vec![0.0; vrs.len()];
+    let plan = ControllerFmu::plan_reals(vrs);
+    c.get_planned_reals(plan, vrs, &mut values).unwrap();
+    values.iter().map(|v| v.to_bits()).collect()
+}
+
+/// Issue 13: batches read and written through their plans (the reference sample's
+/// outputs, time-only outputs with q_d, the tick's outputs, the measured angles) give the
+/// same values and ticks as value-by-value calls, in both call orders, the time-only
+/// outputs read before q is set as a Gauss-Seidel master does.
+#[test]
+fn issue_13_planned_batches_read_what_value_by_value_calls_read() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let sample = [
+        vr::X_D[1],
+        vr::XDOT_D[0],
+        vr::XDOT_D[2],
+        vr::XDDOT_D[0],
+        vr::LAMBDA,
+    ];
+    let with_joints = [vr::Q_D[1], vr::X_D[2]];
+    let tick = [
+        vr::TAU[0],
+        vr::TAU[3],
+        vr::TAU_INTERNAL,
+        vr::X_EST[1],
+        vr::X_D[0],
+    ];
+    // A move at once, so that pose, rates and accelerations all differ from step 1 on.
+    let program = "segment = [{ kind = \"move\", duration = 0.1, to = [0.01, 0.005, 0.01] }]";
+    let build = || initialized(|c| c.set_string(Parameter::program.vr(), program).unwrap());
+    for set_first in [true, false] {
+        let mut planned = build().unwrap();
+        let mut single = build().unwrap();
+        let q_plan = ControllerFmu::plan_reals(&vr::Q);
+        for n in 0..300 {
+            let q = wobbling_q(n);
+            for vrs in [&sample[..], &with_joints] {
+                let expected = read_one_by_one(&mut single, vrs);
+                assert_eq!(read_planned(&mut planned, vrs), expected, "step {n}");
+            }
+            let mut set = |planned: &mut ControllerFmu, single: &mut ControllerFmu| {
+                planned.set_planned_reals(q_plan, &vr::Q, &q).unwrap();
+                for (r, v) in vr::Q.iter().zip(q) {
+                    single.set_real(*r, v).unwrap();
+                }
+            };
+            if set_first {
+                set(&mut planned, &mut single);
+            }
+            let expected = read_one_by_one(&mut single, &tick);
+            assert_eq!(read_planned(&mut planned, &tick), expected, "step {n}");
+            if !set_first {
+                set(&mut planned, &mut single);
+            }
+            for c in [&mut planned, &mut single] {
+                c.do_step(f64::from(n) * 1e-4, 1e-4, &mut Log::new(&logger))
+                    .unwrap();
+            }
+        }
+        assert_eq!(planned.ticks_computed(), single.ticks_computed());
+    }
+}

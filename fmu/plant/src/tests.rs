@@ -466,3 +466,40 @@ fn regression_issue_13_a_discarded_step_puts_the_kinematics_back() {
         assert!(t < 2.0, "never left the workspace");
     }
 }
+
+/// Issue 13: the glue remembers a Real batch it found valid, with the states it may be set
+/// in; the same batch set in a state where it may not be (a fixed parameter after
+/// initialization) is still refused, with the usual message, and a batch that differs in
+/// one reference is checked again.
+#[test]
+fn issue_13_remembered_batches_are_still_refused_where_they_must_be() {
+    use dualv_fmi2::instance::Instance;
+    use dualv_fmi2::CallError;
+    let mut inst = Instance::<Plant>::new(env(), quiet()).unwrap();
+    let fixed = [vr::TAU[0], Parameter::viscous_friction.vr()];
+    let friction = Plant::new(&env()).unwrap().get_real(fixed[1]).unwrap();
+    for _ in 0..2 {
+        inst.set_real(&fixed, &[0.0, friction]).unwrap();
+    }
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    let refused = inst.set_real(&fixed, &[0.0, friction]).unwrap_err();
+    assert!(
+        matches!(refused, CallError::NotSettable { .. }),
+        "{refused}"
+    );
+    inst.set_real(&vr::TAU, &[1.0, 2.0, 3.0, 4.0]).unwrap();
+    inst.set_real(&vr::TAU, &[1.0, 2.0, 3.0, 4.0]).unwrap();
+    let unknown = [vr::TAU[0], vr::TAU[1], vr::TAU[2], 9999];
+    let refused = inst.set_real(&unknown, &[1.0; 4]).unwrap_err();
+    assert!(
+        matches!(refused, CallError::UnknownValueReference { vr: 9999, .. }),
+        "{refused}"
+    );
+    let mut q = [0.0; 4];
+    inst.get_real(&vr::Q, &mut q).unwrap();
+    inst.get_real(&vr::Q, &mut q).unwrap();
+    let wrong = [vr::Q[0], vr::Q[1], vr::Q[2], 9999];
+    assert!(inst.get_real(&wrong, &mut q).is_err());
+}
