@@ -574,7 +574,7 @@ fn issue_13_planned_batches_read_what_value_by_value_calls_read() {
                 let expected = read_one_by_one(&mut single, vrs);
                 assert_eq!(read_planned(&mut planned, vrs), expected, "step {n}");
             }
-            let mut set = |planned: &mut ControllerFmu, single: &mut ControllerFmu| {
+            let set = |planned: &mut ControllerFmu, single: &mut ControllerFmu| {
                 planned.set_planned_reals(q_plan, &vr::Q, &q).unwrap();
                 for (r, v) in vr::Q.iter().zip(q) {
                     single.set_real(*r, v).unwrap();
