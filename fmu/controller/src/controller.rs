@@ -459,6 +459,28 @@ impl ControllerFmu {
         Ok(Self::tick_real(self.current()?, output))
     }
 
+    /// Outputs `vrs` (each one, checked by the caller) from the tick at the current point,
+    /// evaluated first unless `evaluated` says it is. Inlined into both callers (as a call
+    /// it cost the closed loop more instructions per step).
+    #[inline(always)]
+    fn tick_reals(
+        &mut self,
+        evaluated: bool,
+        vrs: &[u32],
+        values: &mut [f64],
+    ) -> Result<(), ModelFailure> {
+        let tracker = match &self.running {
+            Some(running) if evaluated => &running.committed,
+            _ => self.current()?,
+        };
+        for (r, out) in vrs.iter().zip(values.iter_mut()) {
+            if let Some(o) = Output::decode(*r) {
+                *out = Self::tick_real(tracker, o);
+            }
+        }
+        Ok(())
+    }
+
     /// A Real output as the tracker's last tick computed it.
     #[inline(always)]
     fn tick_real(tracker: &Tracker, output: Output) -> f64 {
@@ -536,16 +558,7 @@ impl FmiModel for ControllerFmu {
         if !evaluated && time_only && self.pending_reals(vrs, values)? {
             return Ok(());
         }
-        let tracker = match &self.running {
-            Some(running) if evaluated => &running.committed,
-            _ => self.current()?,
-        };
-        for (r, out) in vrs.iter().zip(values.iter_mut()) {
-            if let Some(o) = Output::decode(*r) {
-                *out = Self::tick_real(tracker, o);
-            }
-        }
-        Ok(())
+        self.tick_reals(evaluated, vrs, values)
     }
 
     fn plan_reals(vrs: &[u32]) -> u32 {
@@ -587,16 +600,7 @@ impl FmiModel for ControllerFmu {
         if plan != plan::TICK && !evaluated && self.pending_reals(vrs, values)? {
             return Ok(());
         }
-        let tracker = match &self.running {
-            Some(running) if evaluated => &running.committed,
-            _ => self.current()?,
-        };
-        for (r, out) in vrs.iter().zip(values.iter_mut()) {
-            if let Some(o) = Output::decode(*r) {
-                *out = Self::tick_real(tracker, o);
-            }
-        }
-        Ok(())
+        self.tick_reals(evaluated, vrs, values)
     }
 
     fn set_planned_reals(
