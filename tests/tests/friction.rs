@@ -114,3 +114,21 @@ fn updated(model: &Model, x: &Pose, xdot: &Pose) -> Data {
         .expect("generated poses are reachable");
     data
 }
+
+/// Issue 15: a drive with only viscous or only Coulomb friction still has that friction
+/// (the frictionless shortcut must need both coefficients zero: a mutation run found
+/// `&&` turned into `||` unnoticed, since every test had both on).
+#[test]
+fn issue_15_one_friction_law_alone_is_not_dropped() {
+    let qdot = Joints::new(0.7, -1.3, 0.02, -0.004);
+    for (viscous, coulomb) in [(0.4, 0.0), (0.0, 2.0), (0.0, 0.0)] {
+        let model = with_friction(Model::dual_v(), viscous, coulomb, 0.01);
+        let expected = friction_formula(&model, &qdot);
+        let got = friction_torque(&model, &qdot);
+        assert!(
+            (got - expected).amax() < 1e-12 * (1.0 + expected.amax()),
+            "viscous {viscous}, Coulomb {coulomb}: {got:?} vs {expected:?}"
+        );
+        assert_eq!(expected.amax() == 0.0, viscous == 0.0 && coulomb == 0.0);
+    }
+}

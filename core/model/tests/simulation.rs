@@ -2,8 +2,8 @@
 //! the reuse of the first stage changes nothing.
 
 use dualv_model::dynamics::kinetic_energy;
-use dualv_model::simulation::{integrate, rk4_step, PlantState};
-use dualv_model::{Data, Joints, Model, Pose};
+use dualv_model::simulation::{integrate, rk4_step, substeps, PlantState};
+use dualv_model::{Data, Error, Input, Joints, Model, Pose};
 
 fn start() -> PlantState {
     PlantState {
@@ -66,4 +66,90 @@ fn reusing_the_first_stage_is_bit_exact() {
         assert_eq!(warm_state, cold_state);
     }
     assert!(warm.holds(&warm_state.pose, &warm_state.rate));
+}
+
+/// Issue 15: the step count is the smallest n with duration / n <= max_step (at least one),
+/// up to the published slack of 1 ppm: a master's time grid (t_(n+1) - t_n, off by an ulp)
+/// takes no extra step, a duration 1.5 steps long takes two, and `integrate` reports how
+/// many it took.
+#[test]
+fn issue_15_substeps_is_the_smallest_sufficient_count() {
+    let h = 1e-4;
+    let cases = [
+        (1e-2, 100),                // an exact multiple
+        (1e-2 * (1.0 + 1e-9), 100), // a rounding error over it: no extra step
+        (1e-2 * (1.0 - 1e-9), 100), // under it
+        (1e-2 * (1.0 + 1e-4), 101), // a real excess takes one more
+        (1.5e-4, 2),
+        (1e-5, 1),
+        (0.0, 1),
+        (-3e-4, 1), // a negative duration still takes one step (integrate refuses it)
+    ];
+    for (duration, expected) in cases {
+        assert_eq!(
+            substeps(duration, h),
+            expected,
+            "{duration} s in steps of {h} s"
+        );
+    }
+    // On the grid t_n = n h the intervals differ from h by an ulp of t: one step each.
+    let grid: Vec<f64> = (0..=145_000).map(|n| n as f64 * h).collect();
+    assert!(grid.windows(2).all(|t| substeps(t[1] - t[0], h) == 1));
+
+    let model = Model::dual_v();
+    for (duration, expected) in [(2.5e-4, 3), (4e-4, 4), (0.0, 1)] {
+        let mut state = start();
+        let steps = integrate(
+            &model,
+            &mut Data::new(),
+            &mut state,
+            &Joints::zeros(),
+            duration,
+            h,
+        );
+        assert_eq!(steps, Ok(expected), "{duration} s");
+    }
+}
+
+/// Issue 15: `integrate` refuses a duration that is negative or not finite and a step that
+/// is not positive or not finite, naming the input and leaving the state alone; a zero
+/// duration is a valid no-op.
+#[test]
+fn issue_15_integrate_refuses_bad_durations_and_steps() {
+    let model = Model::dual_v();
+    let tau = Joints::new(1.0, -2.0, 0.5, 0.0);
+    let bad = [
+        (-1e-3, 1e-4),
+        (f64::NAN, 1e-4),
+        (f64::INFINITY, 1e-4),
+        (1e-3, 0.0),
+        (1e-3, -1e-4),
+        (1e-3, f64::NAN),
+        (1e-3, f64::INFINITY),
+    ];
+    for (duration, max_step) in bad {
+        let mut state = start();
+        let result = integrate(
+            &model,
+            &mut Data::new(),
+            &mut state,
+            &tau,
+            duration,
+            max_step,
+        );
+        assert_eq!(
+            result,
+            Err(Error::NonFinite {
+                what: Input::IntegrationStep
+            }),
+            "duration {duration}, max_step {max_step}"
+        );
+        assert_eq!(state, start(), "duration {duration}, max_step {max_step}");
+    }
+    let mut state = start();
+    assert_eq!(
+        integrate(&model, &mut Data::new(), &mut state, &tau, 0.0, 1e-4),
+        Ok(1)
+    );
+    assert_eq!(state, start());
 }
