@@ -78,10 +78,16 @@ run_group() {
     local group="$1"
     shift
     local args=(--config mutants.toml --output "$out_root/$group")
+    local env_args=()
     if [ "${MUTANTS_IN_PLACE:-0}" = 1 ]; then
         args+=(--in-place)
     else
         args+=(--jobs "$jobs")
+        # The scratch copy builds everything anew anyway: without debuginfo each mutant's
+        # build is about a quarter shorter (model group, 2 shared cores: 30-34 s against
+        # 40-47 s), and the same tests at the same opt-level judge it. Not in place, where
+        # it would flip the worktree's own target between two settings.
+        env_args+=("CARGO_PROFILE_TEST_DEBUG=${CARGO_PROFILE_TEST_DEBUG:-false}")
     fi
     local p
     for p in $(packages_of "$group"); do args+=(--package "$p"); done
@@ -91,7 +97,7 @@ run_group() {
     args+=(${MUTANTS_ARGS:-})
     mkdir -p "$out_root/$group"
     echo "== cargo mutants: $group ${*:-(all files)}"
-    cargo mutants "${args[@]}"
+    env "${env_args[@]}" cargo mutants "${args[@]}"
 }
 
 if [ "$#" -eq 0 ]; then
