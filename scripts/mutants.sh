@@ -37,6 +37,12 @@
 #   evaluate a rest, or a move whose ends are equal, once instead of at every sample; the
 #   samples of such a segment are all the same state, so the report is the same (the
 #   shortcut's equality with plain sampling is what tests/feasibility_shortcuts.rs checks).
+# - core/model/src/simulation.rs, substeps: `n < 1.0` -> `n <= 1.0`. n is a ceil, so the two
+#   differ only at n == 1.0, where both branches return 1.
+# - core/model/src/simulation.rs, substeps `1.0 - SUBSTEP_SLACK` -> `1.0 / SUBSTEP_SLACK`, and
+#   integrate `max_step > 0.0` -> `>=` or `==`: not equivalent, but they time out rather
+#   than fail (a million times the steps, or usize::MAX steps for a zero max_step): the tests
+#   do not pass, and cargo-mutants reports a timeout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
