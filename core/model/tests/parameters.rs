@@ -92,3 +92,69 @@ fn syntax_errors_and_unknown_fields_say_where() {
         .to_string();
     assert!(err.contains("/nonexistent/dual_v.toml"), "{err}");
 }
+
+/// Issue 15: the coupler's centre of mass may lie anywhere on the coupler, its tip included
+/// (a mass concentrated at the plate joint), and not beyond it: the bound is inclusive, and
+/// the error names the chain, the value and the requirement.
+#[test]
+fn issue_15_coupler_com_may_reach_the_tip_but_not_beyond() {
+    let mut model = Model::dual_v();
+    model.chains[1].coupler.com = model.chains[1].coupler.length;
+    assert_eq!(model.validate(), Ok(()));
+    let beyond = model.chains[1].coupler.length * 1.001;
+    model.chains[1].coupler.com = beyond;
+    assert_eq!(
+        model.validate(),
+        Err(Error::InvalidParameter {
+            field: ParamField::CouplerCom,
+            chain: Some(1),
+            value: beyond,
+            requirement: dualv_model::Requirement::AtMostCouplerLength,
+        })
+    );
+}
+
+/// Issue 15: a non-finite base, attachment, gravity or home is refused as not finite, with
+/// its field and chain named, before anything is computed from it (gravity is used by no
+/// other check, so only this one can refuse it).
+/// A way to make a vector entry non-finite, and the field and chain the refusal must name.
+type NonFinite = (fn(&mut Model), ParamField, Option<usize>);
+
+#[test]
+fn issue_15_non_finite_vectors_are_refused_by_name() {
+    let cases: [NonFinite; 5] = [
+        (
+            |m| m.chains[2].base[1] = f64::NAN,
+            ParamField::Base,
+            Some(2),
+        ),
+        (
+            |m| m.chains[0].attachment[0] = f64::INFINITY,
+            ParamField::Attachment,
+            Some(0),
+        ),
+        (|m| m.gravity[0] = f64::NAN, ParamField::Gravity, None),
+        (
+            |m| m.gravity[1] = f64::NEG_INFINITY,
+            ParamField::Gravity,
+            None,
+        ),
+        (|m| m.home[2] = f64::NAN, ParamField::Home, None),
+    ];
+    for (spoil, expected_field, expected_chain) in cases {
+        let mut model = Model::dual_v();
+        spoil(&mut model);
+        match model.validate() {
+            Err(Error::InvalidParameter {
+                field,
+                chain,
+                value,
+                requirement: dualv_model::Requirement::Finite,
+            }) => {
+                assert_eq!((field, chain), (expected_field, expected_chain));
+                assert!(!value.is_finite());
+            }
+            other => panic!("{expected_field:?}: expected a Finite refusal, got {other:?}"),
+        }
+    }
+}
