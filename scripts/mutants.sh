@@ -37,6 +37,12 @@
 #   evaluate a rest, or a move whose ends are equal, once instead of at every sample; the
 #   samples of such a segment are all the same state, so the report is the same (the
 #   shortcut's equality with plain sampling is what tests/feasibility_shortcuts.rs checks).
+# - core/model/src/simulation.rs, substeps: `n < 1.0` -> `n <= 1.0`. n is a ceil, so the two
+#   differ only at n == 1.0, where both branches return 1.
+# - core/model/src/simulation.rs, substeps `1.0 - SUBSTEP_SLACK` -> `1.0 / SUBSTEP_SLACK`, and
+#   integrate `max_step > 0.0` -> `>=` or `==`: not equivalent, but they time out rather
+#   than fail (a million times the steps, or usize::MAX steps for a zero max_step): the tests
+#   do not pass, and cargo-mutants reports a timeout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -78,10 +84,16 @@ run_group() {
     local group="$1"
     shift
     local args=(--config mutants.toml --output "$out_root/$group")
+    local env_args=()
     if [ "${MUTANTS_IN_PLACE:-0}" = 1 ]; then
         args+=(--in-place)
     else
         args+=(--jobs "$jobs")
+        # The scratch copy builds everything anew anyway: without debuginfo each mutant's
+        # build is about a quarter shorter (model group, 2 shared cores: 30-34 s against
+        # 40-47 s), and the same tests at the same opt-level judge it. Not in place, where
+        # it would flip the worktree's own target between two settings.
+        env_args+=("CARGO_PROFILE_TEST_DEBUG=${CARGO_PROFILE_TEST_DEBUG:-false}")
     fi
     local p
     for p in $(packages_of "$group"); do args+=(--package "$p"); done
@@ -91,7 +103,7 @@ run_group() {
     args+=(${MUTANTS_ARGS:-})
     mkdir -p "$out_root/$group"
     echo "== cargo mutants: $group ${*:-(all files)}"
-    cargo mutants "${args[@]}"
+    env "${env_args[@]}" cargo mutants "${args[@]}"
 }
 
 if [ "$#" -eq 0 ]; then
