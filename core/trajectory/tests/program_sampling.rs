@@ -192,6 +192,9 @@ fn issue_15_classical_joins_report_their_jumps() {
     };
     let program = Program::build(&spec, Timing::Classical).unwrap();
     assert_eq!(program.name(), "program");
+    assert_eq!(program.start_pose(), Pose::new(0.03, 0.0, 0.0));
+    assert!((program.end_pose() - Pose::new(0.03, 0.0, 0.0)).amax() < 1e-15);
+    assert!((program.duration() - 0.8).abs() < 1e-15);
     let join = program.joins()[0];
     assert_eq!(join.segment, 1);
     assert!((join.velocity_jump - Pose::new(0.0, r * w, 0.0)).amax() < 1e-15);
