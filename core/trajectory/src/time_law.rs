@@ -192,7 +192,9 @@ impl TimeLaw {
                         lambda: k * (-t * t * t * t + 2.0 * tau * t * t * t),
                         rate: k * (-4.0 * t * t * t + 6.0 * tau * t * t),
                         accel: k * (-12.0 * t * t + 12.0 * tau * t),
-                        jerk: if t < tau {
+                        // The value after the instant: at t = tau the cruise's 0, unless
+                        // tau = T/2 leaves no cruise and the last blend starts there.
+                        jerk: if t < tau || t >= big_t - tau {
                             k * (-24.0 * t + 12.0 * tau)
                         } else {
                             0.0

@@ -74,12 +74,12 @@ fn issue_15_trapezoid_matches_its_closed_form_at_the_blend_instants() {
             "{what}"
         );
         assert!(close(start_of_last.rate, v, 1e-12), "{what}");
-        if big_t > 2.0 * tau {
-            assert!(
-                close(start_of_last.jerk, -12.0 * k * tau, 1e-9),
-                "{what}: jerk after t = T - tau: {start_of_last:?}"
-            );
-        }
+        // Also for tau = T/2, where T - tau = tau ends the first blend: the jerk is the
+        // value after the instant, the last blend's.
+        assert!(
+            close(start_of_last.jerk, -12.0 * k * tau, 1e-9),
+            "{what}: jerk after t = T - tau: {start_of_last:?}"
+        );
         let last_mid = law.eval(big_t - tau / 2.0);
         assert!(close(last_mid.accel, -3.0 * k * tau * tau, 1e-12), "{what}");
         assert!(close(last_mid.rate, v / 2.0, 1e-12), "{what}");
