@@ -219,6 +219,11 @@ impl fmt::Display for ShapeError {
                         f,
                         "the frequency is 0, so the term is a constant: put it in the offset"
                     ),
+                    TermDefect::NegativeBase { power } if power.fract() == 0.0 => write!(
+                        f,
+                        "{p} = {power}: {n} turns negative on [0, 2 pi], and integer powers \
+                         of a negative base are computed only up to 64 in magnitude"
+                    ),
                     TermDefect::NegativeBase { power } => write!(
                         f,
                         "{p} = {power} is not an integer and {n} turns negative on [0, 2 pi]"

@@ -121,6 +121,21 @@ fn issue_15_integer_powers_up_to_64_and_the_zeroth_power() {
     assert!((shape.eval(l).pose.x - want).abs() < 1e-18);
     assert!((shape.eval(l).d1.x - 0.01 * 64.0 * l.cos().powi(63) * -l.sin()).abs() < 1e-16);
 
+    // Above 64 it is refused, and the message says why: it is an integer.
+    let too_high = on_x(Term {
+        a: 0.01,
+        alpha: 65.0,
+        ..Term::default()
+    })
+    .expect_err("cos^65 of a base that turns negative is beyond the exact powers");
+    let message = too_high.to_string();
+    assert!(
+        message.contains("alpha = 65")
+            && message.contains("up to 64")
+            && !message.contains("not an integer"),
+        "{message}"
+    );
+
     let constant = on_x(Term {
         b: 0.02,
         beta: 0.0,
