@@ -15,13 +15,6 @@ use dualv_harness::{Error, System};
 /// `components` are (name, 'G' or 'L'); `connections` are (from component, to component),
 /// always output `y` to input `u`.
 fn write_system(dir: &Path, components: &[(&str, char)], connections: &[(&str, &str)]) -> System {
-    for (file, xml) in [
-        ("LinearGain.fmu", common::gain_xml()),
-        ("LinearLag.fmu", common::lag_xml()),
-    ] {
-        std::fs::create_dir_all(dir.join(file)).unwrap();
-        std::fs::write(dir.join(file).join("modelDescription.xml"), xml).unwrap();
-    }
     let mut elements = String::new();
     for (name, kind) in components {
         let source = match kind {
@@ -46,12 +39,32 @@ fn write_system(dir: &Path, components: &[(&str, char)], connections: &[(&str, &
 "#
         );
     }
+    open_system(dir, "ByHand", &elements, &wiring, &[])
+}
+
+/// Writes the description-only FMUs (LinearGain, LinearLag and `extra`, as (file, XML)) and
+/// an SSD named `name` with `elements` and `wiring` into `dir`, and opens it.
+fn open_system(
+    dir: &Path,
+    name: &str,
+    elements: &str,
+    wiring: &str,
+    extra: &[(&str, String)],
+) -> System {
+    let fixtures = [
+        ("LinearGain.fmu", common::gain_xml()),
+        ("LinearLag.fmu", common::lag_xml()),
+    ];
+    for (file, xml) in fixtures.iter().chain(extra) {
+        std::fs::create_dir_all(dir.join(file)).unwrap();
+        std::fs::write(dir.join(file).join("modelDescription.xml"), xml).unwrap();
+    }
     let ssd = format!(
         r#"<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription version="1.0" name="ByHand"
+<ssd:SystemStructureDescription version="1.0" name="{name}"
     xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
     xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">
-  <ssd:System name="ByHand">
+  <ssd:System name="{name}">
     <ssd:Elements>
 {elements}    </ssd:Elements>
     <ssd:Connections>
@@ -60,7 +73,7 @@ fn write_system(dir: &Path, components: &[(&str, char)], connections: &[(&str, &
 </ssd:SystemStructureDescription>
 "#
     );
-    let path = dir.join("by_hand.ssd");
+    let path = dir.join(format!("{name}.ssd"));
     std::fs::write(&path, ssd).unwrap();
     System::open(&path, None).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -199,14 +212,6 @@ fn split_xml() -> String {
 #[test]
 fn issue_15_a_cycle_between_components_names_only_the_components_on_it() {
     let dir = tempfile::tempdir().unwrap();
-    for (file, xml) in [
-        ("LinearGain.fmu", common::gain_xml()),
-        ("LinearLag.fmu", common::lag_xml()),
-        ("Split.fmu", split_xml()),
-    ] {
-        std::fs::create_dir_all(dir.path().join(file)).unwrap();
-        std::fs::write(dir.path().join(file).join("modelDescription.xml"), xml).unwrap();
-    }
     let component = |name: &str, source: &str, connectors: &[(&str, &str)]| {
         let connectors: String = connectors
             .iter()
@@ -235,23 +240,13 @@ fn issue_15_a_cycle_between_components_names_only_the_components_on_it() {
     let wiring = connection("split", "z", "gain", "u")
         + &connection("gain", "y", "split", "u")
         + &connection("split", "y", "lag", "u");
-    let ssd = format!(
-        r#"<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription version="1.0" name="Split"
-    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
-    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">
-  <ssd:System name="Split">
-    <ssd:Elements>
-{elements}    </ssd:Elements>
-    <ssd:Connections>
-{wiring}    </ssd:Connections>
-  </ssd:System>
-</ssd:SystemStructureDescription>
-"#
+    let system = open_system(
+        dir.path(),
+        "Split",
+        &elements,
+        &wiring,
+        &[("Split.fmu", split_xml())],
     );
-    let path = dir.path().join("split.ssd");
-    std::fs::write(&path, ssd).unwrap();
-    let system = System::open(&path, None).unwrap_or_else(|e| panic!("{e}"));
     let result = gauss_seidel_order(&system);
     let Err(Error::AlgebraicLoop { cycle }) = &result else {
         panic!("a cycle between components must be refused, got {result:?}");
