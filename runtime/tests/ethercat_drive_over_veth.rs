@@ -160,50 +160,34 @@ fn dualv_drive_runs_the_reference_experiment_to_its_end_over_a_veth_pair() {
     assert!(config.controller.program.is_none());
     let program = dualv_trajectory::Program::reference(setup::timing(&config).unwrap()).unwrap();
 
-    let mut drives = EmulatedDrives::new(&config, program.start_pose());
-    let mut line = line_of(&[IDENTITY; 4]);
-    drives.present(&mut line);
-    let server = FrameServer::start_with(
-        &namespace,
-        line,
-        Box::new(move |line| {
-            drives
-                .after_frame(line)
-                .map_err(|fault| format!("the emulated drives: {fault:?}"))
-        }),
-    )
-    .expect("the line served on the veth pair");
-
-    let out = Command::new("ip")
-        .args(["netns", "exec", namespace.name()])
-        .arg(env!("CARGO_BIN_EXE_dualv-drive"))
-        .arg("run")
-        .arg("--config")
-        .arg(&config_file)
-        .output()
-        .expect("dualv-drive runs");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    println!("dualv-drive said:\n{stdout}{stderr}");
-    let served = server.served();
-    let states: Vec<AlState> = (0..4).map(|p| server.line().al_state(p)).collect();
-    server
-        .finish()
-        .expect("the frame server and the drives ran to the end");
-    let stats: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(scratch.file("run-stats.json")).unwrap())
-            .expect("the statistics file");
+    // A run the machine could not schedule (the cycle overran and then stopped on stale
+    // feedback, which is the product's correct answer to late frames) is tried again, up
+    // to ATTEMPTS times; any other stop fails at once, and so does the last attempt.
+    let mut attempt = 1;
+    let Run {
+        stats,
+        served,
+        states,
+        status,
+    } = loop {
+        let run = run_once(&namespace, &config, &config_file, &scratch, &program);
+        let overruns = run.stats["overruns"].as_u64().unwrap_or(0);
+        if run.stats["stop"] != "stale_feedback" || overruns == 0 || attempt == ATTEMPTS {
+            break run;
+        }
+        println!(
+            "attempt {attempt} of {ATTEMPTS}: stopped on stale feedback after {overruns} \
+             overruns (the machine did not give the cycle its time): again"
+        );
+        attempt += 1;
+    };
     let bus = stats["bus"].as_str().expect("the bus report");
     assert_eq!(
         stats["stop"], "program_complete",
         "{}; {bus}; {served} frames served",
         stats["stop_reason"]
     );
-    assert!(
-        out.status.success(),
-        "dualv-drive exited with {}",
-        out.status
-    );
+    assert!(status.success(), "dualv-drive exited with {status}");
     // The product released the bus when it ended: every drive back in INIT.
     assert_eq!(states, [AlState::Init; 4]);
     // Every exchange with the plan's working counter (12). Stale cycles: the line
@@ -303,4 +287,65 @@ fn assert_tracks_as_the_sim_backend(
         worst <= bound,
         "joints {worst:e} rad from the sim backend's, bound {bound:e}"
     );
+}
+
+/// Runs of the end-to-end test that stopped for the machine's timing before one is judged.
+const ATTEMPTS: usize = 3;
+
+/// One run of the binary over the veth pair, and what the test judges of it.
+struct Run {
+    stats: serde_json::Value,
+    served: u64,
+    states: Vec<AlState>,
+    status: std::process::ExitStatus,
+}
+
+/// Serves the emulated drives on the namespace's veth pair and runs `dualv-drive` with
+/// `config_file` in the namespace, to its stop.
+fn run_once(
+    namespace: &Namespace,
+    config: &Config,
+    config_file: &std::path::Path,
+    scratch: &Scratch,
+    program: &dualv_trajectory::Program,
+) -> Run {
+    let mut drives = EmulatedDrives::new(config, program.start_pose());
+    let mut line = line_of(&[IDENTITY; 4]);
+    drives.present(&mut line);
+    let server = FrameServer::start_with(
+        namespace,
+        line,
+        Box::new(move |line| {
+            drives
+                .after_frame(line)
+                .map_err(|fault| format!("the emulated drives: {fault:?}"))
+        }),
+    )
+    .expect("the line served on the veth pair");
+
+    let out = Command::new("ip")
+        .args(["netns", "exec", namespace.name()])
+        .arg(env!("CARGO_BIN_EXE_dualv-drive"))
+        .arg("run")
+        .arg("--config")
+        .arg(config_file)
+        .output()
+        .expect("dualv-drive runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    println!("dualv-drive said:\n{stdout}{stderr}");
+    let served = server.served();
+    let states: Vec<AlState> = (0..4).map(|p| server.line().al_state(p)).collect();
+    server
+        .finish()
+        .expect("the frame server and the drives ran to the end");
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scratch.file("run-stats.json")).unwrap())
+            .expect("the statistics file");
+    Run {
+        stats,
+        served,
+        states,
+        status: out.status,
+    }
 }
