@@ -1,9 +1,11 @@
 //! The master's transfers, as the plan lays them out: per component and group, one
 //! batched Get or Set per base type between the instance and the value slots, with buffers
 //! allocated once.
+use std::ops::Range;
+
 use crate::instance::{Instance, PreparedRefs};
 use crate::model_description::BaseType;
-use crate::plan::{ComponentPlan, Transfer};
+use crate::plan::{type_rank, ComponentPlan, Transfer};
 use crate::Result;
 
 /// The values the master holds at a communication point, one per slot.
@@ -44,6 +46,15 @@ trait Exchanged: Copy + Default {
     const BASE_TYPE: BaseType;
     fn get(instance: &mut Instance, refs: &PreparedRefs, values: &mut [Self]) -> Result<()>;
     fn set(instance: &mut Instance, refs: &PreparedRefs, values: &[Self]) -> Result<()>;
+    /// [`Exchanged::get`] straight into the slots, for a type stored as it is (Real);
+    /// `None` for the others.
+    fn get_stored(_: &mut Instance, _: &PreparedRefs, _: &mut [f64]) -> Option<Result<()>> {
+        None
+    }
+    /// [`Exchanged::set`] straight from the slots, as [`Exchanged::get_stored`].
+    fn set_stored(_: &mut Instance, _: &PreparedRefs, _: &[f64]) -> Option<Result<()>> {
+        None
+    }
 }
 
 impl Exchanged for f64 {
@@ -59,6 +70,12 @@ impl Exchanged for f64 {
     }
     fn set(instance: &mut Instance, refs: &PreparedRefs, values: &[Self]) -> Result<()> {
         instance.set_real_prepared(refs, values)
+    }
+    fn get_stored(i: &mut Instance, refs: &PreparedRefs, s: &mut [f64]) -> Option<Result<()>> {
+        Some(Self::get(i, refs, s))
+    }
+    fn set_stored(i: &mut Instance, refs: &PreparedRefs, s: &[f64]) -> Option<Result<()>> {
+        Some(Self::set(i, refs, s))
     }
 }
 
@@ -108,15 +125,55 @@ struct Batch<T, L> {
     /// Sets: every source is known; Gets: every slot has been read (true from the first
     /// exchange on: no more checks, no more marks).
     all_known: bool,
+    /// The slots, when they are one ascending range moved as they are (Reals without unit
+    /// conversion, as the plan lays them out): then no buffer and no copy.
+    direct: Option<Range<usize>>,
 }
 
-impl<T: Exchanged, L> Batch<T, L> {
+/// What a link says about its slot, for [`Batch::direct`].
+trait Link {
+    fn slot(&self) -> usize;
+    /// Whether the value moves unconverted.
+    fn as_is(&self) -> bool;
+}
+
+impl Link for usize {
+    fn slot(&self) -> usize {
+        *self
+    }
+    fn as_is(&self) -> bool {
+        true
+    }
+}
+
+impl Link for Source {
+    fn slot(&self) -> usize {
+        self.0
+    }
+    fn as_is(&self) -> bool {
+        self.1 == 1.0 && self.2 == 0.0
+    }
+}
+
+/// The one range of slots `links` moves as they are, if it is one.
+fn direct_range<L: Link>(links: &[L]) -> Option<Range<usize>> {
+    let first = links.first()?.slot();
+    let in_range = links
+        .iter()
+        .enumerate()
+        .all(|(i, l)| l.slot() == first + i && l.as_is());
+    in_range.then(|| first..first + links.len())
+}
+
+impl<T: Exchanged, L: Link> Batch<T, L> {
     /// The transfers `(value reference, link)` of `T`'s base type, prepared on `instance`.
     fn new(instance: &Instance, transfers: Vec<(u32, L)>) -> Self {
         let (refs, links): (Vec<u32>, Vec<L>) = transfers.into_iter().unzip();
+        let stored_as_is = T::BASE_TYPE == BaseType::Real;
         Batch {
             refs: instance.prepare(T::BASE_TYPE, &refs),
             buf: vec![T::default(); links.len()],
+            direct: direct_range(&links).filter(|_| stored_as_is),
             links,
             all_known: false,
         }
@@ -129,9 +186,18 @@ impl<T: Exchanged> Batch<T, usize> {
         if self.links.is_empty() {
             return Ok(());
         }
-        T::get(instance, &self.refs, &mut self.buf)?;
-        for (s, v) in self.links.iter().zip(&self.buf) {
-            values.numbers[*s] = v.to_store();
+        let stored = match &self.direct {
+            Some(range) => T::get_stored(instance, &self.refs, &mut values.numbers[range.clone()]),
+            None => None,
+        };
+        match stored {
+            Some(done) => done?,
+            None => {
+                T::get(instance, &self.refs, &mut self.buf)?;
+                for (s, v) in self.links.iter().zip(&self.buf) {
+                    values.numbers[*s] = v.to_store();
+                }
+            }
         }
         // A slot once known stays known.
         if !self.all_known {
@@ -150,6 +216,12 @@ impl<T: Exchanged> Batch<T, Source> {
     fn set(&mut self, instance: &mut Instance, values: &Values) -> Result<()> {
         if self.links.is_empty() {
             return Ok(());
+        }
+        if let (true, Some(range)) = (self.all_known, &self.direct) {
+            let stored = &values.numbers[range.clone()];
+            if let Some(done) = T::set_stored(instance, &self.refs, stored) {
+                return done;
+            }
         }
         for (b, (s, factor, offset)) in self.buf.iter_mut().zip(&self.links) {
             *b = T::from_store(values.numbers[*s], *factor, *offset);
@@ -186,13 +258,7 @@ struct Gets {
 fn by_type<L>(transfers: &[Transfer], link: impl Fn(&Transfer) -> L) -> [Vec<(u32, L)>; 4] {
     let mut split: [Vec<(u32, L)>; 4] = Default::default();
     for t in transfers {
-        let kind = match t.base_type {
-            BaseType::Real => 0,
-            BaseType::Integer | BaseType::Enumeration => 1,
-            BaseType::Boolean => 2,
-            BaseType::String => 3,
-        };
-        split[kind].push((t.value_reference, link(t)));
+        split[type_rank(t.base_type)].push((t.value_reference, link(t)));
     }
     split
 }
@@ -344,5 +410,22 @@ impl Exchange {
             Group::FedOutputs => self.fed_outputs.run(instance, values),
             Group::OtherInputs => self.other_inputs.run(instance, values),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::direct_range;
+
+    #[test]
+    fn only_an_ascending_unconverted_run_of_slots_is_moved_directly() {
+        assert_eq!(direct_range::<usize>(&[]), None);
+        assert_eq!(direct_range(&[7usize, 8, 9]), Some(7..10));
+        assert_eq!(direct_range(&[7usize, 9]), None);
+        assert_eq!(direct_range(&[8usize, 7]), None);
+        assert_eq!(direct_range(&[(3, 1.0, 0.0), (4, 1.0, -0.0)]), Some(3..5));
+        assert_eq!(direct_range(&[(3, 1.0, 0.0), (4, 0.001, 0.0)]), None);
+        assert_eq!(direct_range(&[(3, 1.0, 273.15), (4, 1.0, 0.0)]), None);
+        assert_eq!(direct_range(&[(3, 1.0, 0.0), (5, 1.0, 0.0)]), None);
     }
 }

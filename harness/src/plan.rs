@@ -100,8 +100,9 @@ impl Plan {
             Some(signals) => external_inputs(system, signals)?,
             None => Vec::new(),
         };
-        let slots = Slots::assign(system, &recorded, &external);
-        let feedthrough = feedthrough_inputs(system, &slots.driven);
+        let driven = driven_inputs(system, &external);
+        let feedthrough = feedthrough_inputs(system, &driven);
+        let slots = Slots::assign(system, &recorded, &external, &feedthrough);
         let mut components = vec![ComponentPlan::default(); system.components.len()];
         route_reads(system, &slots, &feedthrough, &mut components);
         route_writes(system, &slots, &feedthrough, &mut components);
@@ -181,15 +182,16 @@ fn external_inputs(system: &System, signals: &InputSignals) -> Result<Vec<(Varia
     Ok(out)
 }
 
-/// The value slots: one per variable read (connection sources, then recorded variables,
-/// first come first numbered), then one per input the input file drives; a recorded input
-/// that the file drives is recorded from its slot, not read back.
+/// The value slots: one per variable read (connection sources and recorded variables),
+/// then one per input the input file drives; a recorded input that the file drives is
+/// recorded from its slot, not read back. The reads are numbered by component, then read
+/// group (free before fed outputs), then base type, then variable, so that each batched
+/// Get of one group and type fills one contiguous range of slots (the master reads Reals
+/// straight into it).
 struct Slots {
     of: HashMap<VariableRef, usize>,
-    /// The slots read from instances, sorted by variable.
+    /// The slots read from instances, in slot order.
     reads: Vec<(VariableRef, usize)>,
-    /// The inputs with a source (connection or input file), per component.
-    driven: Vec<Vec<usize>>,
     /// The inputs the input file drives, with their slots.
     external: Vec<(VariableRef, ExternalInput)>,
 }
@@ -199,18 +201,23 @@ impl Slots {
         system: &System,
         recorded: &[VariableRef],
         external: &[(VariableRef, usize)],
+        feedthrough: &[Vec<usize>],
     ) -> Self {
         let driven_by_file: HashMap<VariableRef, usize> = external.iter().copied().collect();
-        let mut of: HashMap<VariableRef, usize> = HashMap::new();
         let read = system.connections.iter().map(|c| c.from);
-        for r in read.chain(recorded.iter().copied()) {
-            if !driven_by_file.contains_key(&r) {
-                let next = of.len();
-                of.entry(r).or_insert(next);
-            }
-        }
-        let mut reads: Vec<(VariableRef, usize)> = of.iter().map(|(r, s)| (*r, *s)).collect();
-        reads.sort();
+        let mut read: Vec<VariableRef> = read
+            .chain(recorded.iter().copied())
+            .filter(|r| !driven_by_file.contains_key(r))
+            .collect();
+        read.sort_by_key(|&r| {
+            let fed = read_after_feedthrough(system, r, feedthrough);
+            let kind = type_rank(system.variable(r).base_type());
+            (r.component, fed, kind, r.variable)
+        });
+        read.dedup();
+        let reads: Vec<(VariableRef, usize)> =
+            read.into_iter().enumerate().map(|(s, r)| (r, s)).collect();
+        let mut of: HashMap<VariableRef, usize> = reads.iter().copied().collect();
         let mut external_slots = Vec::new();
         for &(r, column) in external {
             let slot = of.len();
@@ -230,18 +237,42 @@ impl Slots {
                 },
             ));
         }
-        let mut driven = vec![Vec::new(); system.components.len()];
-        let to = system.connections.iter().map(|c| c.to);
-        for r in to.chain(external.iter().map(|e| e.0)) {
-            driven[r.component].push(r.variable);
-        }
         Slots {
             of,
             reads,
-            driven,
             external: external_slots,
         }
     }
+}
+
+/// The rank of a base type in a group's batches: Real, Integer (and Enumeration),
+/// Boolean, String, as the master batches them.
+pub(crate) fn type_rank(base_type: BaseType) -> usize {
+    match base_type {
+        BaseType::Real => 0,
+        BaseType::Integer | BaseType::Enumeration => 1,
+        BaseType::Boolean => 2,
+        BaseType::String => 3,
+    }
+}
+
+/// Per component, the inputs with a source (a connection or the input file).
+fn driven_inputs(system: &System, external: &[(VariableRef, usize)]) -> Vec<Vec<usize>> {
+    let mut driven = vec![Vec::new(); system.components.len()];
+    let to = system.connections.iter().map(|c| c.to);
+    for r in to.chain(external.iter().map(|e| e.0)) {
+        driven[r.component].push(r.variable);
+    }
+    driven
+}
+
+/// Whether output `r` depends on a feedthrough input of its component (it is read after
+/// they are set).
+fn read_after_feedthrough(system: &System, r: VariableRef, feedthrough: &[Vec<usize>]) -> bool {
+    let md = &system.components[r.component].fmu.model_description;
+    md.output_input_dependencies(r.variable)
+        .iter()
+        .any(|i| feedthrough[r.component].contains(i))
 }
 
 /// Per component, the driven inputs some of its outputs depend on (declared dependencies).
@@ -278,7 +309,8 @@ fn transfer(system: &System, r: VariableRef, slot: usize, factor: f64, offset: f
     }
 }
 
-/// Each read into the free or the fed outputs of its component.
+/// Each read into the free or the fed outputs of its component (in slot order, so each
+/// group's reads of one type have ascending, contiguous slots).
 fn route_reads(
     system: &System,
     slots: &Slots,
@@ -286,13 +318,8 @@ fn route_reads(
     components: &mut [ComponentPlan],
 ) {
     for &(r, slot) in &slots.reads {
-        let md = &system.components[r.component].fmu.model_description;
-        let fed = md
-            .output_input_dependencies(r.variable)
-            .iter()
-            .any(|i| feedthrough[r.component].contains(i));
         let plan = &mut components[r.component];
-        let group = if fed {
+        let group = if read_after_feedthrough(system, r, feedthrough) {
             &mut plan.fed_outputs
         } else {
             &mut plan.free_outputs
@@ -321,6 +348,11 @@ fn route_writes(
             &mut plan.other_inputs
         };
         group.push(transfer(system, to, slot, factor, offset));
+    }
+    // In source order: the inputs set from one Get's outputs read one range of slots.
+    for plan in components {
+        plan.fed_inputs.sort_by_key(|t| t.slot);
+        plan.other_inputs.sort_by_key(|t| t.slot);
     }
 }
 

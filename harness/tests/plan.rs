@@ -143,3 +143,34 @@ fn an_input_file_names_only_unconnected_inputs() {
         .to_string();
     assert!(e.contains("no connection drives"), "{e}");
 }
+
+/// Issue 13: each batched Get of one group and type reads one ascending range of slots,
+/// and each Set group's inputs come in slot order (the master then moves Reals straight
+/// between the instance and the slots, without a buffer).
+#[test]
+fn issue_13_each_read_batch_fills_one_range_of_slots() {
+    let dir = tempfile::tempdir().unwrap();
+    let system = feedback(dir.path());
+    let plan = Plan::new(&system, &SimulationOptions::default(), None).unwrap();
+    let mut next = 0;
+    for c in &plan.components {
+        for group in [&c.free_outputs, &c.fed_outputs] {
+            for t in group.iter() {
+                assert_eq!(t.slot, next, "{group:?}");
+                next += 1;
+            }
+            let types: Vec<BaseType> = group.iter().map(|t| t.base_type).collect();
+            let mut sorted = types.clone();
+            sorted.sort_by_key(|b| {
+                [BaseType::Real, BaseType::Integer, BaseType::Boolean]
+                    .iter()
+                    .position(|x| x == b)
+            });
+            assert_eq!(types, sorted);
+        }
+        for group in [&c.fed_inputs, &c.other_inputs] {
+            assert!(group.windows(2).all(|w| w[0].slot < w[1].slot), "{group:?}");
+        }
+    }
+    assert_eq!(next, plan.slots);
+}

@@ -64,11 +64,7 @@ fn gauss_seidel_feedback_follows_the_sampled_recurrence() {
     // The lag sees u_n = gain.y(t_n) = -x_n: x_{n+1} = e^{-h} x_n - (1 - e^{-h}) x_n.
     let mut expected = 1.0f64;
     for n in 0..=100 {
-        assert!(
-            (x[n] - expected).abs() < 1e-13,
-            "n={n}: {} vs {expected}",
-            x[n]
-        );
+        assert_near(n, x[n], expected, 1e-13);
         // The gain, stepped after the lag, outputs -x at the same point.
         assert_eq!(g[n], -x[n]);
         expected = (-h).exp() * expected - (1.0 - (-h).exp()) * expected;
@@ -235,4 +231,56 @@ fn command_line_settings_override_the_ssd() {
     let result = simulate(&system, &SimulationOptions::default()).unwrap();
     assert_eq!(result.column("lag.y").unwrap()[0], 2.0);
     let _ = Path::new("");
+}
+
+/// The feedback loop with the lag's y in millimetres and the gain's u in metres: the
+/// connection converts (factor 0.001), which the master applies on its Set (issue 13: the
+/// Reals that need no conversion are moved straight from the slots, these must not be).
+#[test]
+fn issue_13_a_converted_connection_is_scaled_at_every_point() {
+    let (dir, path) = setup("feedback");
+    let units = "<UnitDefinitions>\n    <Unit name=\"m\"><BaseUnit m=\"1\"/></Unit>\n    \
+                 <Unit name=\"mm\"><BaseUnit m=\"1\" factor=\"0.001\"/></Unit>";
+    let with_unit = |xml: String, variable: &str, unit: &str| {
+        let xml = xml.replacen("<UnitDefinitions>", units, 1);
+        let declared = format!("name=\"{variable}\" valueReference=");
+        let at = xml.find(&declared).unwrap();
+        let real = at + xml[at..].find("<Real").unwrap();
+        format!("{}<Real unit=\"{unit}\"{}", &xml[..real], &xml[real + 5..])
+    };
+    let src = dir.path().join("units");
+    let lag = with_unit(common::lag_xml(), "y", "mm");
+    let gain = with_unit(common::gain_xml(), "u", "m");
+    let lag = common::fmu_folder(&src, "LinearLag", &lag, Some("linear_lag"), "LinearLag");
+    let gain = common::fmu_folder(&src, "LinearGain", &gain, Some("linear_gain"), "LinearGain");
+    common::zip_folder(&lag, &dir.path().join("LinearLag.fmu"));
+    common::zip_folder(&gain, &dir.path().join("LinearGain.fmu"));
+    let system = System::open(&path, None).unwrap();
+    let into_gain = system
+        .connections
+        .iter()
+        .find(|c| c.to.component == 0)
+        .unwrap();
+    assert_eq!((into_gain.factor, into_gain.offset), (0.001, 0.0));
+
+    let result = simulate(&system, &SimulationOptions::default()).unwrap();
+    assert!(result.completed());
+    let x = result.column("lag.y").unwrap();
+    let g = result.column("gain.y").unwrap();
+    // The gain (d = -1) sees u = 0.001 x; the lag sees u = gain.y (no units).
+    let e = (-0.01f64).exp();
+    let mut expected = 1.0f64;
+    for n in 0..=100 {
+        assert_near(n, x[n], expected, 1e-13);
+        assert_near(n, g[n], -0.001 * x[n], 1e-16);
+        expected = e * expected + (1.0 - e) * (-0.001 * expected);
+    }
+}
+
+/// `actual` within `tolerance` of `expected` at communication point `n`.
+fn assert_near(n: usize, actual: f64, expected: f64, tolerance: f64) {
+    assert!(
+        (actual - expected).abs() < tolerance,
+        "n={n}: {actual} vs {expected}"
+    );
 }
