@@ -210,6 +210,26 @@ impl Controller {
         }
     }
 
+    /// [`Controller::snapshot`] written into `state` field by field (no temporary: this
+    /// runs before every evaluated tick of the controller FMU). The destructuring makes a
+    /// new field of [`ControllerState`] a compile error here until it is copied.
+    pub fn snapshot_into(&self, state: &mut ControllerState) {
+        let ControllerState {
+            position_rate,
+            error_rate,
+            last_pose,
+            last_pose_step,
+            status,
+            output,
+        } = state;
+        *position_rate = self.position_rate.history();
+        *error_rate = self.error_rate.history();
+        *last_pose = self.last_pose;
+        *last_pose_step = self.last_pose_step;
+        *status = self.status;
+        *output = self.output;
+    }
+
     /// Puts back a state taken by [`Controller::snapshot`] of a controller built with the same
     /// model and options: the following ticks are then bit-identical to those of the
     /// original run. Refuses an invalid state and leaves the controller unchanged.

@@ -130,7 +130,7 @@ impl Tracker {
     #[inline]
     pub fn snapshot_into(&self, state: &mut TrackerState) {
         state.next_tick = self.next_tick;
-        state.controller = self.controller.snapshot();
+        self.controller.snapshot_into(&mut state.controller);
     }
 
     /// Puts back a state taken by [`Tracker::snapshot`] of a tracker built with the same

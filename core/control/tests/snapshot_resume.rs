@@ -240,3 +240,19 @@ fn issue_15_invalid_snapshots_are_refused_by_validate() {
         bad_chain.validate()
     );
 }
+
+/// The in-place snapshot (the controller FMU's undo copy before an evaluated tick) writes
+/// every field: over a state of another run, it equals the snapshot taken by value.
+#[test]
+fn snapshot_into_overwrites_every_field_like_snapshot() {
+    let (model, mut tracker, mut robot) = setup();
+    let (_, mut other, mut other_robot) = setup();
+    tracker.start(&robot.data.q).unwrap();
+    run(&model, &mut tracker, &mut robot, 300);
+    other.start(&other_robot.data.q).unwrap();
+    run(&model, &mut other, &mut other_robot, 40);
+    let mut state = other.snapshot();
+    assert_ne!(state, tracker.snapshot());
+    tracker.snapshot_into(&mut state);
+    assert_eq!(state, tracker.snapshot());
+}
