@@ -62,6 +62,11 @@ impl Exchanged for f64 {
         self
     }
     fn from_store(value: f64, factor: f64, offset: f64) -> Self {
+        // A connection without conversion passes the value's bits as they are, as the
+        // direct path does (1 * -0.0 + 0.0 would be +0.0).
+        if factor == 1.0 && offset == 0.0 {
+            return value;
+        }
         factor * value + offset
     }
     const BASE_TYPE: BaseType = BaseType::Real;
@@ -415,7 +420,17 @@ impl Exchange {
 
 #[cfg(test)]
 mod tests {
-    use super::direct_range;
+    use super::{direct_range, Exchanged};
+
+    #[test]
+    fn an_unconverted_real_keeps_its_bits_and_a_converted_one_is_scaled() {
+        let same = |v: f64| f64::from_store(v, 1.0, 0.0).to_bits() == v.to_bits();
+        assert!(same(-0.0));
+        assert!(same(f64::from_bits(0x7ff8_0000_0000_0001)));
+        assert!(same(-1.5e-310));
+        assert_eq!(f64::from_store(2500.0, 0.001, 0.0), 2.5);
+        assert_eq!(f64::from_store(25.0, 1.0, 273.15), 298.15);
+    }
 
     #[test]
     fn only_an_ascending_unconverted_run_of_slots_is_moved_directly() {
