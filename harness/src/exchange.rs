@@ -130,8 +130,8 @@ struct Batch<T, L> {
     /// Sets: every source is known; Gets: every slot has been read (true from the first
     /// exchange on: no more checks, no more marks).
     all_known: bool,
-    /// The slots, when they are one ascending range moved as they are (Reals without unit
-    /// conversion, as the plan lays them out): then no buffer and no copy.
+    /// The slots, when they are one ascending range without unit conversion: a type stored
+    /// as it is (Real: [`Exchanged::get_stored`]) then moves with no buffer and no copy.
     direct: Option<Range<usize>>,
 }
 
@@ -174,11 +174,10 @@ impl<T: Exchanged, L: Link> Batch<T, L> {
     /// The transfers `(value reference, link)` of `T`'s base type, prepared on `instance`.
     fn new(instance: &Instance, transfers: Vec<(u32, L)>) -> Self {
         let (refs, links): (Vec<u32>, Vec<L>) = transfers.into_iter().unzip();
-        let stored_as_is = T::BASE_TYPE == BaseType::Real;
         Batch {
             refs: instance.prepare(T::BASE_TYPE, &refs),
             buf: vec![T::default(); links.len()],
-            direct: direct_range(&links).filter(|_| stored_as_is),
+            direct: direct_range(&links),
             links,
             all_known: false,
         }

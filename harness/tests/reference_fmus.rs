@@ -234,3 +234,48 @@ fn issue_12_bouncing_ball_runs_and_matches_its_reference_result() {
     assert_eq!(compared, ["h", "v"]);
     assert_matches("BouncingBall", &reference, &result, &compared);
 }
+
+/// Integer, Boolean and Enumeration inputs reach an FMU that no one here wrote: the
+/// Feedthrough FMU copies each input to its output, and its reference result never sets
+/// one. From an input file (held between rows), every type is one batch of one value, the
+/// master's direct path for Reals and its buffered path for the others.
+#[test]
+fn issue_13_feedthrough_passes_every_input_type() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.csv");
+    let header = "time,Float64_continuous_input,Int32_input,Boolean_input,Enumeration_input";
+    std::fs::write(
+        &input,
+        format!("{header}\n0,0.5,3,false,1\n0.35,2.5,-7,true,2\n"),
+    )
+    .unwrap();
+    let system = System::open(&reference_dir().join("Feedthrough.fmu"), None).unwrap();
+    let outputs = [
+        "Float64_continuous_output",
+        "Int32_output",
+        "Boolean_output",
+        "Enumeration_output",
+    ];
+    let options = SimulationOptions {
+        stop_time: Some(1.0),
+        step_size: Some(0.1),
+        outputs: Some(outputs.map(String::from).to_vec()),
+        input_file: Some(input),
+        ..SimulationOptions::default()
+    };
+    let result = simulate(&system, &options).unwrap();
+    assert!(result.completed(), "{:?}", result.stop);
+    let time = result.time();
+    assert_eq!(time.len(), 11);
+    let column = |name: &str| result.column(name).unwrap();
+    for (n, &t) in time.iter().enumerate() {
+        let later = t >= 0.35;
+        let real = if later { 2.5 } else { 0.5 + 2.0 * t / 0.35 };
+        let held = |before: f64, after: f64| if later { after } else { before };
+        let at = format!("t = {t}");
+        assert!((column(outputs[0])[n] - real).abs() < 1e-12, "{at}");
+        assert_eq!(column(outputs[1])[n], held(3.0, -7.0), "{at}");
+        assert_eq!(column(outputs[2])[n], held(0.0, 1.0), "{at}");
+        assert_eq!(column(outputs[3])[n], held(1.0, 2.0), "{at}");
+    }
+}
