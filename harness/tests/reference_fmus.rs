@@ -235,6 +235,59 @@ fn issue_12_bouncing_ball_runs_and_matches_its_reference_result() {
     assert_matches("BouncingBall", &reference, &result, &compared);
 }
 
+/// `system` from 0 to 1 s at h = 0.1 s with an input file of `header` and two rows (at 0
+/// and at a later time), recording `outputs`; it must complete.
+fn run_with_inputs(
+    system: &System,
+    dir: &Path,
+    header: &str,
+    rows: [&str; 2],
+    outputs: &[String],
+) -> SimulationResult {
+    let input = dir.join("in.csv");
+    std::fs::write(&input, format!("{header}\n{}\n{}\n", rows[0], rows[1])).unwrap();
+    let options = SimulationOptions {
+        stop_time: Some(1.0),
+        step_size: Some(0.1),
+        outputs: Some(outputs.to_vec()),
+        input_file: Some(input),
+        ..SimulationOptions::default()
+    };
+    let result = simulate(system, &options).unwrap();
+    assert!(result.completed(), "{:?}", result.stop);
+    assert_eq!(result.time().len(), 11);
+    result
+}
+
+/// The first of `outputs` ramps from `before[0]` at t = 0 to `after[0]` at `switch` and
+/// holds (a Real input interpolated); the others are `before` until `switch`, then `after`
+/// (held inputs).
+fn assert_ramped_then_held(
+    result: &SimulationResult,
+    outputs: &[String],
+    switch: f64,
+    before: &[f64],
+    after: &[f64],
+) {
+    for (n, &t) in result.time().iter().enumerate() {
+        let later = t >= switch;
+        let ramp = before[0] + (after[0] - before[0]) * t / switch;
+        let real = result.column(&outputs[0]).unwrap()[n];
+        assert!(
+            (real - if later { after[0] } else { ramp }).abs() < 1e-12,
+            "t = {t}"
+        );
+        for (k, name) in outputs.iter().enumerate().skip(1) {
+            let expected = if later { after[k] } else { before[k] };
+            assert_eq!(
+                result.column(name).unwrap()[n],
+                expected,
+                "{name} at t = {t}"
+            );
+        }
+    }
+}
+
 /// Integer, Boolean and Enumeration inputs reach an FMU that no one here wrote: the
 /// Feedthrough FMU copies each input to its output, and its reference result never sets
 /// one. From an input file (held between rows), every type is one batch of one value, the
@@ -242,40 +295,88 @@ fn issue_12_bouncing_ball_runs_and_matches_its_reference_result() {
 #[test]
 fn issue_13_feedthrough_passes_every_input_type() {
     let dir = tempfile::tempdir().unwrap();
-    let input = dir.path().join("in.csv");
-    let header = "time,Float64_continuous_input,Int32_input,Boolean_input,Enumeration_input";
-    std::fs::write(
-        &input,
-        format!("{header}\n0,0.5,3,false,1\n0.35,2.5,-7,true,2\n"),
-    )
-    .unwrap();
     let system = System::open(&reference_dir().join("Feedthrough.fmu"), None).unwrap();
     let outputs = [
         "Float64_continuous_output",
         "Int32_output",
         "Boolean_output",
         "Enumeration_output",
+    ]
+    .map(String::from);
+    let header = "time,Float64_continuous_input,Int32_input,Boolean_input,Enumeration_input";
+    let rows = ["0,0.5,3,false,1", "0.35,2.5,-7,true,2"];
+    let result = run_with_inputs(&system, dir.path(), header, rows, &outputs);
+    let (before, after) = ([0.5, 3.0, 0.0, 1.0], [2.5, -7.0, 1.0, 2.0]);
+    assert_ramped_then_held(&result, &outputs, 0.35, &before, &after);
+}
+
+/// Two Feedthrough FMUs in a chain: Real, Integer and Boolean pass a connection between FMUs
+/// that no one here wrote (the first's outputs, driven by an input file, are the second's
+/// inputs), through the master's slots for each type. (String connections are refused by
+/// the harness, with a message.)
+#[test]
+fn issue_13_a_chain_of_feedthroughs_relays_reals_integers_and_booleans() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        reference_dir().join("Feedthrough.fmu"),
+        dir.path().join("Feedthrough.fmu"),
+    )
+    .unwrap();
+    let types = [
+        ("Float64_continuous", "<ssc:Real/>"),
+        ("Int32", "<ssc:Integer/>"),
+        ("Boolean", "<ssc:Boolean/>"),
     ];
-    let options = SimulationOptions {
-        stop_time: Some(1.0),
-        step_size: Some(0.1),
-        outputs: Some(outputs.map(String::from).to_vec()),
-        input_file: Some(input),
-        ..SimulationOptions::default()
+    let connectors = |kind: &str| -> String {
+        let line = |(name, ty): &(&str, &str)| {
+            format!("<ssd:Connector name=\"{name}_{kind}\" kind=\"{kind}\">{ty}</ssd:Connector>")
+        };
+        types.iter().map(line).collect()
     };
-    let result = simulate(&system, &options).unwrap();
-    assert!(result.completed(), "{:?}", result.stop);
-    let time = result.time();
-    assert_eq!(time.len(), 11);
-    let column = |name: &str| result.column(name).unwrap();
-    for (n, &t) in time.iter().enumerate() {
-        let later = t >= 0.35;
-        let real = if later { 2.5 } else { 0.5 + 2.0 * t / 0.35 };
-        let held = |before: f64, after: f64| if later { after } else { before };
-        let at = format!("t = {t}");
-        assert!((column(outputs[0])[n] - real).abs() < 1e-12, "{at}");
-        assert_eq!(column(outputs[1])[n], held(3.0, -7.0), "{at}");
-        assert_eq!(column(outputs[2])[n], held(0.0, 1.0), "{at}");
-        assert_eq!(column(outputs[3])[n], held(1.0, 2.0), "{at}");
-    }
+    let component = |name: &str| {
+        format!(
+            "<ssd:Component name=\"{name}\" type=\"application/x-fmu-sharedlibrary\" \
+             source=\"Feedthrough.fmu\"><ssd:Connectors>{}{}</ssd:Connectors>\
+             </ssd:Component>",
+            connectors("input"),
+            connectors("output")
+        )
+    };
+    let connections: String = types
+        .iter()
+        .map(|(name, _)| {
+            format!(
+                "<ssd:Connection startElement=\"a\" startConnector=\"{name}_output\" \
+                 endElement=\"b\" endConnector=\"{name}_input\"/>"
+            )
+        })
+        .collect();
+    let ssd = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\
+         <ssd:SystemStructureDescription version=\"1.0\" name=\"Chain\" \
+         xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\">\
+         <ssd:System name=\"Chain\"><ssd:Elements>{}{}</ssd:Elements>\
+         <ssd:Connections>{connections}</ssd:Connections></ssd:System>\
+         </ssd:SystemStructureDescription>",
+        component("b"),
+        component("a")
+    );
+    let path = dir.path().join("chain.ssd");
+    std::fs::write(&path, ssd).unwrap();
+    let system = System::open(&path, None).unwrap();
+    let outputs: Vec<String> = types
+        .iter()
+        .map(|(name, _)| format!("b.{name}_output"))
+        .collect();
+    let header = "time,a.Float64_continuous_input,a.Int32_input,a.Boolean_input";
+    let rows = ["0,-1,5,true", "0.45,1,-2,false"];
+    let result = run_with_inputs(&system, dir.path(), header, rows, &outputs);
+    assert_ramped_then_held(
+        &result,
+        &outputs,
+        0.45,
+        &[-1.0, 5.0, 1.0],
+        &[1.0, -2.0, 0.0],
+    );
 }
