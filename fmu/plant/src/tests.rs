@@ -5,7 +5,7 @@ use std::path::Path;
 use dualv_fmi2::conformance::{check_generated_file, compare, start_value_problems};
 use dualv_fmi2::logging::Logger;
 use dualv_fmi2::{xml, Environment, Experiment, Log, Model as FmiModel, ModelFailure};
-use dualv_model::simulation::{integrate, substeps, PlantState};
+use dualv_model::simulation::{integrate, rk4_step, substeps, PlantState};
 use dualv_model::{dynamics, inverse_kinematics, Data, Joints, Pose};
 
 use crate::parameters::Parameter;
@@ -502,4 +502,157 @@ fn issue_13_remembered_batches_are_still_refused_where_they_must_be() {
     inst.get_real(&vr::Q, &mut q).unwrap();
     let wrong = [vr::Q[0], vr::Q[1], vr::Q[2], 9999];
     assert!(inst.get_real(&wrong, &mut q).is_err());
+}
+
+/// A relative parameter_file is read from the FMU's resources folder (where a packed FMU
+/// carries its robot), an absolute one as it is: the q of the same X0 then comes from the
+/// file's geometry (base A_1 moved by 2 mm), not from the built-in Dual-V's.
+#[test]
+fn issue_15_a_relative_parameter_file_is_read_from_the_resources_folder() {
+    use dualv_formats::ModelFiles;
+    let dir = std::env::temp_dir().join(format!("dualv-plant-res-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut moved = dualv_model::Model::dual_v();
+    moved.chains[0].base[0] += 0.002;
+    std::fs::write(dir.join("moved.toml"), moved.to_toml_string()).unwrap();
+    let logger = quiet();
+    let q1_with = |resource_dir: Option<std::path::PathBuf>, file: &str| {
+        let env = Environment {
+            instance_name: "test".into(),
+            resource_dir,
+        };
+        let mut p = Plant::new(&env).unwrap();
+        p.set_string(Parameter::parameter_file.vr(), file).unwrap();
+        p.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+            .map(|()| (p.get_real(vr::Q[0]).unwrap(), p.mechanism().chains[0].base))
+            .map_err(|e| e.message().to_string())
+    };
+    let from_resources = q1_with(Some(dir.clone()), "moved.toml").unwrap();
+    let absolute = dir.join("moved.toml");
+    let as_given = q1_with(None, absolute.to_str().unwrap()).unwrap();
+    let built_in = initialized([0.0; 3]).get_real(vr::Q[0]).unwrap();
+    assert_eq!(from_resources, as_given);
+    assert_eq!(from_resources.1, moved.chains[0].base);
+    let q1 = from_resources.0;
+    assert!((q1 - built_in).abs() > 1e-4, "{q1} vs {built_in}");
+    // Without a resources folder, the relative name is not found, and the error names it.
+    let missing = q1_with(None, "moved.toml").unwrap_err();
+    assert!(missing.contains("moved.toml"), "{missing}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// singularity_margin bounds |sin(phi - q)| of every chain from below, inclusive: at X0, a
+/// margin at the smallest transmission is accepted, one just above it is refused with the
+/// chain that has it named.
+#[test]
+fn issue_15_the_singularity_margin_is_checked_at_x0_chain_by_chain() {
+    let x0 = Pose::new(0.03, -0.02, 0.05);
+    let mut data = Data::new();
+    data.update(&dualv_model::Model::dual_v(), &x0, &Pose::zeros())
+        .unwrap();
+    let transmissions = data.chains.iter().map(|c| c.transmission.abs());
+    let (weakest, t_min) = transmissions
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    let logger = quiet();
+    let init = |margin: f64| {
+        let mut p = Plant::new(&env()).unwrap();
+        for (i, v) in x0.iter().enumerate() {
+            p.set_real(X0[i].vr(), *v).unwrap();
+        }
+        p.set_real(Parameter::singularity_margin.vr(), margin)
+            .unwrap();
+        p.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+            .map_err(|e| e.message().to_string())
+    };
+    assert_eq!(init(t_min), Ok(()));
+    let refused = init(t_min * (1.0 + 1e-12)).unwrap_err();
+    let chain = format!("chain {} is near a serial singularity", weakest + 1);
+    assert!(refused.contains(&chain), "{refused}");
+}
+
+/// The plant driven out of its workspace with `margin`, in steps of 1 ms of ten RK4
+/// sub-steps from t = 0.25 s: the failure of the step that fails, the time that step
+/// started, and the state before it (the plant keeps it).
+fn drive_out(margin: f64) -> (ModelFailure, f64, PlantState, Plant) {
+    let logger = quiet();
+    let mut p = Plant::new(&env()).unwrap();
+    p.set_real(Parameter::max_step.vr(), 1e-4).unwrap();
+    p.set_real(Parameter::singularity_margin.vr(), margin)
+        .unwrap();
+    p.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+        .unwrap();
+    set_tau(&mut p, [-60.0, -60.0, 60.0, 60.0]);
+    let (h, mut t) = (1e-3, 0.25);
+    loop {
+        let read = |p: &mut Plant, refs: [u32; 3]| refs.map(|r| p.get_real(r).unwrap());
+        let state = PlantState {
+            pose: Pose::from(read(&mut p, vr::X)),
+            rate: Pose::from(read(&mut p, vr::XDOT)),
+        };
+        if let Err(failure) = step(&mut p, t, h) {
+            return (failure, t, state, p);
+        }
+        t += h;
+        assert!(t < 2.25, "never left the workspace");
+    }
+}
+
+/// A step that fails says when: a sub-step that fails at its start time t + k dt, and a
+/// step whose end comes within the singularity margin at its end t + h; the first is found
+/// here by taking the same RK4 sub-steps from the state before the step.
+#[test]
+fn issue_15_a_failed_step_names_the_time_of_the_failure() {
+    let (failure, t, state, p) = drive_out(0.0);
+    let mut data = Data::new();
+    let mut s = state;
+    let tau = Joints::from([-60.0, -60.0, 60.0, 60.0]);
+    let k = (0..10)
+        .find(
+            |_| match rk4_step(p.mechanism(), &mut data, &s, &tau, 1e-4) {
+                Ok(next) => {
+                    s = next;
+                    false
+                }
+                Err(_) => true,
+            },
+        )
+        .expect("a sub-step fails");
+    assert!(
+        k > 0,
+        "the first sub-step failed: the test cannot tell t from t + k dt"
+    );
+    let ModelFailure::Discard { message, .. } = failure else {
+        panic!("expected a discard, got {failure:?}");
+    };
+    let expected = format!("at t = {:?} s:", t + k as f64 * 1e-4);
+    assert!(
+        message.starts_with(&expected),
+        "{message} (expected {expected})"
+    );
+
+    let (failure, t, _, _) = drive_out(0.6);
+    let ModelFailure::Discard { message, .. } = failure else {
+        panic!("expected a discard, got {failure:?}");
+    };
+    let expected = format!("at t = {:?} s: chain", t + 1e-3);
+    assert!(
+        message.starts_with(&expected),
+        "{message} (expected {expected})"
+    );
+}
+
+/// A torque so large that the accelerations overflow is an error (the run cannot go on),
+/// not a discard that a master could retry with a smaller step.
+#[test]
+fn issue_15_a_diverging_integration_is_an_error_not_a_discard() {
+    let mut p = initialized([0.0; 3]);
+    set_tau(&mut p, [f64::MAX, -f64::MAX, f64::MAX, -f64::MAX]);
+    match step(&mut p, 0.0, 1e-4) {
+        Err(ModelFailure::Error(message)) => {
+            assert!(message.contains("the integration diverged"), "{message}")
+        }
+        other => panic!("expected an error, got {other:?}"),
+    }
 }

@@ -289,3 +289,25 @@ fn reset_and_reinitialisation_start_from_the_new_parameters() {
         s.last_message()
     );
 }
+
+/// A Get batch that mixes outputs with a parameter and the torques (no one plan of the
+/// plant covers it) reads every value as a Get of it alone does, before and after a step,
+/// the same batch repeated (the glue then keeps its plan).
+#[test]
+fn issue_15_a_mixed_get_batch_reads_each_value_as_alone() {
+    let bin = binary();
+    let s = started(&bin);
+    let mixed = [Q[0], X0[1], TAU[2], X[2], XDOT[0], TAU[0], Q[3]];
+    assert_eq!(s.set_real(&TAU, &push(7)), OK);
+    for n in 0..3 {
+        let (st, together) = s.get_real(&mixed);
+        assert_eq!(st, OK);
+        for (vr, value) in mixed.iter().zip(&together) {
+            let (st, alone) = s.get_real(&[*vr]);
+            assert_eq!(st, OK);
+            assert_eq!(value.to_bits(), alone[0].to_bits(), "vr {vr} at step {n}");
+        }
+        assert_eq!(together[2], push(7)[2]);
+        assert_eq!(s.step(n as f64 * 1e-4, 1e-4), OK, "{}", s.last_message());
+    }
+}
