@@ -374,30 +374,6 @@ impl FmiModel for Plant {
         Ok(())
     }
 
-    fn get_integer(&mut self, r: u32) -> Result<i32, ModelFailure> {
-        Err(ModelFailure::error(format!(
-            "no Integer with value reference {r}"
-        )))
-    }
-
-    fn set_integer(&mut self, r: u32, _value: i32) -> Result<(), ModelFailure> {
-        Err(ModelFailure::error(format!(
-            "no Integer with value reference {r}"
-        )))
-    }
-
-    fn get_boolean(&mut self, r: u32) -> Result<bool, ModelFailure> {
-        Err(ModelFailure::error(format!(
-            "no Boolean with value reference {r}"
-        )))
-    }
-
-    fn set_boolean(&mut self, r: u32, _value: bool) -> Result<(), ModelFailure> {
-        Err(ModelFailure::error(format!(
-            "no Boolean with value reference {r}"
-        )))
-    }
-
     fn get_string(&mut self, r: u32) -> Result<String, ModelFailure> {
         match self.params.get_text(r) {
             Some(text) => Ok(text.to_owned()),

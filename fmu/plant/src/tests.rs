@@ -656,3 +656,32 @@ fn issue_15_a_diverging_integration_is_an_error_not_a_discard() {
         other => panic!("expected an error, got {other:?}"),
     }
 }
+
+/// The plant has no Integer or Boolean variable: the glue's default answers refuse each
+/// reference by name (the glue checks references first, so only a glue bug reaches them).
+/// Its one String reads back as it was set.
+#[test]
+fn issue_15_the_plant_answers_no_integer_or_boolean_and_its_one_string() {
+    let mut p = initialized([0.0; 3]);
+    let message = |e: ModelFailure| e.message().to_string();
+    let expected = |kind: &str| format!("no {kind} with value reference 7");
+    assert_eq!(p.get_integer(7).map_err(message), Err(expected("Integer")));
+    assert_eq!(
+        p.set_integer(7, 1).map_err(message),
+        Err(expected("Integer"))
+    );
+    assert_eq!(p.get_boolean(7).map_err(message), Err(expected("Boolean")));
+    assert_eq!(
+        p.set_boolean(7, true).map_err(message),
+        Err(expected("Boolean"))
+    );
+    // Its one String, parameter_file, reads back as it was set.
+    let mut q = Plant::new(&env()).unwrap();
+    let file = Parameter::parameter_file.vr();
+    q.set_string(file, "robots/left.toml").unwrap();
+    assert_eq!(
+        q.get_string(file).map_err(message),
+        Ok("robots/left.toml".into())
+    );
+    assert_eq!(q.get_string(7).map_err(message), Err(expected("String")));
+}
