@@ -43,6 +43,17 @@
 #   integrate `max_step > 0.0` -> `>=` or `==`: not equivalent, but they time out rather
 #   than fail (a million times the steps, or usize::MAX steps for a zero max_step): the tests
 #   do not pass, and cargo-mutants reports a timeout.
+# - harness/src/exchange.rs, `<impl Exchanged for f64>::get_stored` and `set_stored` -> None:
+#   the batch then takes the buffered path, which moves the same bits (an unconverted Real
+#   is passed as it is there too, `from_store`); the direct path saves the copy, a cost.
+# - fmu/plant/src/plant.rs, the fast paths that fall back to the general one with the same
+#   result: `plan_reals` -> 0 (every batch then takes the general `get_reals` and
+#   `set_reals`), `get_reals`' guard `self.built` -> false (get_real builds first, then reads the
+#   same output), `set_reals`' guard `value.is_finite()` -> false (set_real checks and
+#   writes the same torque), and do_step's remembered sub-step count, guard
+#   `n > 0 && (s, m) == key` -> false and `>` -> `==`, `<`, `>=` (the count is recomputed
+#   by the same pure `substeps`; it is at least 1, and the initial (0, 0, 0) would match
+#   only a zero step, which the glue refuses).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

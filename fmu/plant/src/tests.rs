@@ -685,3 +685,31 @@ fn issue_15_the_plant_answers_no_integer_or_boolean_and_its_one_string() {
     );
     assert_eq!(q.get_string(7).map_err(message), Err(expected("String")));
 }
+
+/// A step may hold up to MAX_SUBSTEPS_PER_STEP sub-steps, that many included: one more is
+/// refused before integrating, with the count; exactly that many is integrated (here it
+/// diverges at once under an overflowing torque, so the test stays short).
+#[test]
+fn issue_15_a_step_of_exactly_the_most_sub_steps_is_integrated() {
+    use crate::variables::MAX_SUBSTEPS_PER_STEP as MOST;
+    let max_step = 1e-7;
+    let step_of = |n: f64| n * max_step / (1.0 - dualv_model::tolerances::SUBSTEP_SLACK);
+    let (most, one_more) = (step_of(MOST as f64 - 0.5), step_of(MOST as f64 + 0.5));
+    assert_eq!(substeps(most, max_step), MOST);
+    assert_eq!(substeps(one_more, max_step), MOST + 1);
+    let logger = quiet();
+    let failure = |h: f64| {
+        let mut p = Plant::new(&env()).unwrap();
+        p.set_real(Parameter::max_step.vr(), max_step).unwrap();
+        p.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+            .unwrap();
+        set_tau(&mut p, [f64::MAX, -f64::MAX, f64::MAX, -f64::MAX]);
+        step(&mut p, 0.0, h).unwrap_err().message().to_string()
+    };
+    assert!(failure(most).contains("the integration diverged"));
+    let refused = failure(one_more);
+    assert!(
+        refused.contains(&format!("expected at most {MOST} RK4 sub-steps")),
+        "{refused}"
+    );
+}
