@@ -54,6 +54,12 @@
 #   `n > 0 && (s, m) == key` -> false and `>` -> `==`, `<`, `>=` (the count is recomputed
 #   by the same pure `substeps`; it is at least 1, and the initial (0, 0, 0) would match
 #   only a zero step, which the glue refuses).
+# - fmu/glue/src/batch.rs, `key`: `|` -> `^` joins bit fields that do not overlap (the
+#   first reference above bit 32, the length in bits 8-15, the type below 8), so the word is
+#   the same. `find`'s `vrs.len() > MAX_BATCH` -> `==` or `>=`, and `remember`'s -> `>=`: a
+#   batch of exactly MAX_BATCH is then checked in full at every call instead of found (a
+#   cost); a longer one is never remembered, and the key holds the length, so no entry
+#   matches it either way.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

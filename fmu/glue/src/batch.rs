@@ -40,14 +40,13 @@ const EMPTY: Entry = Entry {
     vrs: [0; MAX_BATCH],
 };
 
-/// Length, direction, type and first reference of a non-empty batch in one word: one
-/// compare rules out (nearly) every other batch.
+/// Length, type and first reference of a non-empty batch in one word (the direction is
+/// the table the entry is in): one compare rules out (nearly) every other batch.
 #[inline]
-fn key(direction: Direction, access: Access, vrs: &[u32]) -> Option<u64> {
+fn key(access: Access, vrs: &[u32]) -> Option<u64> {
     let first = *vrs.first()?;
     let len = u8::try_from(vrs.len()).ok()?;
-    let kind = (direction as u64) << 4 | access as u64;
-    Some(u64::from(first) << 32 | u64::from(len) << 8 | kind)
+    Some(u64::from(first) << 32 | u64::from(len) << 8 | access as u64)
 }
 
 /// The batches an instance found valid, per direction.
@@ -78,7 +77,7 @@ impl BatchMemo {
         state: FmuState,
         vrs: &[u32],
     ) -> Option<u32> {
-        let key = key(direction, access, vrs)?;
+        let key = key(access, vrs)?;
         // The rest element by element: a call of memcmp would cost more than these few
         // compares.
         if vrs.len() > MAX_BATCH {
@@ -100,7 +99,7 @@ impl BatchMemo {
         vrs: &[u32],
         plan: u32,
     ) {
-        let Some(key) = key(direction, access, vrs) else {
+        let Some(key) = key(access, vrs) else {
             return;
         };
         if vrs.len() > MAX_BATCH {
