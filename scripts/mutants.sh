@@ -60,6 +60,9 @@
 #   batch of exactly MAX_BATCH is then checked in full at every call instead of found (a
 #   cost); a longer one is never remembered, and the key holds the length, so no entry
 #   matches it either way.
+# - fmu/glue/src/entry.rs, `check_array`: `b > isize::MAX` -> `>=` differs only for an array
+#   of exactly isize::MAX bytes, which no address space holds (and which, for elements of 2
+#   bytes or more, no count gives: the product is even, isize::MAX odd).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

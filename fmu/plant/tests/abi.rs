@@ -311,3 +311,19 @@ fn issue_15_a_mixed_get_batch_reads_each_value_as_alone() {
         assert_eq!(s.step(n as f64 * 1e-4, 1e-4), OK, "{}", s.last_message());
     }
 }
+
+/// An element count whose bytes exceed isize::MAX (no array can be that long; taking it as
+/// a slice would be undefined behaviour) is refused before any element is read, with the
+/// largest count allowed; the largest allowed is the bound, not the count given.
+#[test]
+fn issue_15_an_impossible_array_length_is_refused_with_the_bound() {
+    let bin = binary();
+    let s = started(&bin);
+    let most = isize::MAX as usize / size_of::<f64>();
+    let mut values = [0.0; 4];
+    // SAFETY: the FMU must refuse the length before it reads past the 4 elements given.
+    let status = unsafe { s.get_real_raw(Q.as_ptr(), most + 1, values.as_mut_ptr()) };
+    assert_eq!(status, ERROR);
+    let expected = format!("expected size {most} but was {}", most + 1);
+    assert!(s.last_message().contains(&expected), "{}", s.last_message());
+}
