@@ -63,6 +63,10 @@
 # - fmu/glue/src/entry.rs, `check_array`: `b > isize::MAX` -> `>=` differs only for an array
 #   of exactly isize::MAX bytes, which no address space holds (and which, for elements of 2
 #   bytes or more, no count gives: the product is even, isize::MAX odd).
+# - fmu/controller/src/outputs.rs, `TABLE_LEN` (the loops over BLOCKS, `+ 1`, `max`): the
+#   largest output reference is a single (lambda), so the blocks' part cannot change the
+#   length; a length too short for any reference fails the build (the const TABLE's index
+#   is out of bounds), so no mutant there can make the table wrong unnoticed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

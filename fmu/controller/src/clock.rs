@@ -57,12 +57,8 @@ impl TickClock {
     /// Number of ticks strictly before `t` (to the tolerance): those a step that ends at
     /// `t` runs with the inputs held; the tick at `t` itself waits for the inputs set there.
     pub fn before(&self, t: f64) -> u64 {
-        let x = (self.periods(t) - TICK_TOLERANCE).ceil();
-        if x < 0.0 {
-            0
-        } else {
-            x as u64
-        }
+        // The cast saturates: a point before t0 (a negative count) has no tick before it.
+        (self.periods(t) - TICK_TOLERANCE).ceil() as u64
     }
 }
 
@@ -114,5 +110,25 @@ mod tests {
         assert_eq!(CLOCK.reached(3e-4 - 1e-11), 4);
         assert_eq!(CLOCK.before(3e-4 - 1e-11), 3);
         assert_eq!(CLOCK.before(3e-4 + 1e-11), 3);
+        assert_eq!(CLOCK.before(-1e-3), 0);
+    }
+
+    /// On a grid from t0 = 2 s with a 0.5 s period, tick k is at 2 + 0.5 k: every count and
+    /// test is measured from t0 (a grid from 0 or from -2 s would give other answers).
+    #[test]
+    fn issue_15_ticks_are_counted_from_the_start_time() {
+        let clock = TickClock {
+            start_time: 2.0,
+            period: 0.5,
+        };
+        assert_eq!(clock.reached(1.9), 0);
+        assert_eq!(clock.reached(2.0), 1);
+        assert_eq!(clock.reached(3.2), 3);
+        assert_eq!(clock.before(2.0), 0);
+        assert_eq!(clock.before(3.2), 3);
+        assert!(clock.is_reached(3.0, 2));
+        assert!(!clock.is_reached(2.9, 2));
+        assert!(!clock.is_reached(1.9, 0));
+        assert_eq!(clock.cutoff(3.0), 2.0 - TICK_TOLERANCE);
     }
 }

@@ -42,17 +42,6 @@ impl Status {
             _ => None,
         }
     }
-
-    /// The name in the standard, for messages.
-    pub fn name(self) -> &'static str {
-        match self {
-            Status::Ok => "fmi2OK",
-            Status::Warning => "fmi2Warning",
-            Status::Discard => "fmi2Discard",
-            Status::Error => "fmi2Error",
-            Status::Fatal => "fmi2Fatal",
-        }
-    }
 }
 
 #[cfg(test)]

@@ -327,3 +327,20 @@ fn issue_15_an_impossible_array_length_is_refused_with_the_bound() {
     let expected = format!("expected size {most} but was {}", most + 1);
     assert!(s.last_message().contains(&expected), "{}", s.last_message());
 }
+
+/// A Set batch remembered where it was allowed is not waved through where it is not: X0
+/// (fixed) is set in initialization mode, then the same batch after it is refused (the
+/// glue remembers the states in which every reference of a batch may be set).
+#[test]
+fn issue_15_a_remembered_set_batch_is_still_refused_where_it_is_not_allowed() {
+    let bin = binary();
+    let s = bin.instantiate("plant", &guid(), None, false);
+    assert_eq!(s.setup(0.0, None), OK);
+    assert_eq!(s.enter(), OK);
+    let x0 = [X0[0], X0[1]];
+    assert_eq!(s.set_real(&x0, &[0.01, -0.02]), OK, "{}", s.last_message());
+    assert_eq!(s.exit(), OK, "{}", s.last_message());
+    assert_eq!(s.set_real(&x0, &[0.03, 0.0]), ERROR);
+    assert!(s.last_message().contains("X0"), "{}", s.last_message());
+    assert_eq!(s.get_real(&X[..2]).1, vec![0.01, -0.02]);
+}
