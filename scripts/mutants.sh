@@ -67,6 +67,10 @@
 #   largest output reference is a single (lambda), so the blocks' part cannot change the
 #   length; a length too short for any reference fails the build (the const TABLE's index
 #   is out of bounds), so no mutant there can make the table wrong unnoticed.
+# - fmu/controller/src/outputs.rs, `Output::time_only` -> true: a batch with a torque or an
+#   estimate then takes `pending_reals`, whose arm for such an output evaluates the tick
+#   as the general path does (same values, same tick count). (-> false is killed: the
+#   time-only reads before q would cost a tick, which the test counts.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

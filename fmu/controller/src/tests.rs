@@ -138,7 +138,10 @@ fn time_only_outputs_read_before_q_is_set_are_those_of_the_tick() {
     // The first rest and 0.3 s into the first move.
     for n in 0..13_000u32 {
         let t = f64::from(n) * h;
+        let ticks = c.ticks_computed();
         let before = read(&mut c);
+        // Read before q, they cost no tick (it would be undone when q is set).
+        assert_eq!(c.ticks_computed(), ticks, "t = {t} s");
         // The measured angles: the desired ones, as a perfect plant would report them.
         for (i, r) in vr::Q.iter().enumerate() {
             c.set_real(*r, f64::from_bits(before.0[i])).unwrap();
