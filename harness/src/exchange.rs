@@ -422,13 +422,18 @@ mod tests {
     use super::{direct_range, Exchanged};
 
     #[test]
-    fn an_unconverted_real_keeps_its_bits_and_a_converted_one_is_scaled() {
+    fn values_are_stored_as_they_are_and_converted_only_with_a_unit() {
         let same = |v: f64| f64::from_store(v, 1.0, 0.0).to_bits() == v.to_bits();
         assert!(same(-0.0));
         assert!(same(f64::from_bits(0x7ff8_0000_0000_0001)));
         assert!(same(-1.5e-310));
         assert_eq!(f64::from_store(2500.0, 0.001, 0.0), 2.5);
         assert_eq!(f64::from_store(25.0, 1.0, 273.15), 298.15);
+        // Read into a slot as they are (a Real's buffered path, taken when a batch's slots
+        // are not one range, which the plan does not lay out today).
+        assert_eq!((-2.5f64).to_store().to_bits(), (-2.5f64).to_bits());
+        assert_eq!((-7i32).to_store(), -7.0);
+        assert_eq!((true.to_store(), false.to_store()), (1.0, 0.0));
     }
 
     #[test]
