@@ -71,6 +71,17 @@
 #   estimate then takes `pending_reals`, whose arm for such an output evaluates the tick
 #   as the general path does (same values, same tick count). (-> false is killed: the
 #   time-only reads before q would cost a tick, which the test counts.)
+# - fmu/glue/src/instance.rs, the dense row index (`index_rows` -> vec![], its bounds
+#   `max > MAX_INDEXED_VR || ...` mutated, `1 << 14` -> `>>`, `settable_mask`'s `n += 1` ->
+#   `*=`): without the index, or with empty settable masks, every reference is looked up
+#   in the table and every Set batch checked in full, with the same answers (a cost).
+#   `refuse`'s fatal arm and its guard `self.state != FmuState::Fatal`: no error of the
+#   glue has fmi2Fatal status (a model fails with an error or a discard), so the fatal state
+#   is never entered; the arm is kept so that a fatal status, if one is ever added, latches
+#   as the standard says.
+# - harness/src/exchange.rs, `Gets`/`Sets`/`Exchange::is_empty` -> false (an empty group is
+#   then run, and does nothing) and `Batch<T, Source>::set`'s `!self.all_known` -> `all_known`
+#   (the batch is then set value by value, every value known: the same inputs, in more calls).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -128,14 +128,20 @@ impl Plan {
 }
 
 fn component_order(system: &System, algorithm: Algorithm) -> Result<Vec<usize>> {
-    if algorithm == Algorithm::Jacobi {
-        // Jacobi delays every connection by a step, but a loop through direct
-        // feedthrough is still reported rather than broken silently.
-        if let Some(cycle) = find_algebraic_loop(system) {
-            return Err(Error::AlgebraicLoop { cycle });
+    match algorithm {
+        Algorithm::GaussSeidel => gauss_seidel_order(system),
+        Algorithm::Jacobi => {
+            // Jacobi delays every connection by a step, so any order steps it; a loop of
+            // variables through direct feedthrough is still reported rather than broken
+            // silently, but components that each need the other's newest outputs (which
+            // Gauss-Seidel cannot order) are no obstacle.
+            if let Some(cycle) = find_algebraic_loop(system) {
+                return Err(Error::AlgebraicLoop { cycle });
+            }
+            let declared = (0..system.components.len()).collect();
+            Ok(gauss_seidel_order(system).unwrap_or(declared))
         }
     }
-    gauss_seidel_order(system)
 }
 
 /// The variables to record: the options' names, else every output.

@@ -4,12 +4,14 @@
 //! through to its output, and `L`, a lag whose output depends on no input (the harness's
 //! fixture model descriptions, opened without binaries). Rule: a component whose input feeds
 //! through comes after the component driving that input; otherwise declaration order.
+//! Jacobi, which delays every connection, is refused only a loop of variables.
 mod common;
 
 use std::path::Path;
 
 use dualv_harness::order::gauss_seidel_order;
-use dualv_harness::{Error, System};
+use dualv_harness::plan::Plan;
+use dualv_harness::{Algorithm, Error, SimulationOptions, System};
 
 /// Writes the system's SSD, and the two description-only FMUs it refers to, into `dir`.
 /// `components` are (name, 'G' or 'L'); `connections` are (from component, to component),
@@ -258,4 +260,11 @@ fn issue_15_a_cycle_between_components_names_only_the_components_on_it() {
         ["gain (direct feedthrough)", "split (direct feedthrough)"],
         "the lag was placed; only the two components waiting for each other are on the cycle"
     );
+    // Jacobi delays every connection: the same system is planned, in the declared order.
+    let jacobi = SimulationOptions {
+        algorithm: Algorithm::Jacobi,
+        ..SimulationOptions::default()
+    };
+    let plan = Plan::new(&system, &jacobi, None).unwrap();
+    assert_eq!(plan.order, [0, 1, 2]);
 }

@@ -288,9 +288,9 @@ fn assert_ramped_then_held(
     }
 }
 
-/// Integer, Boolean and Enumeration inputs reach an FMU that no one here wrote: the
-/// Feedthrough FMU copies each input to its output, and its reference result never sets
-/// one. From an input file (held between rows), every type is one batch of one value, the
+/// Integer, Boolean, Enumeration and discrete Real inputs reach an FMU that no one here
+/// wrote, held between rows (a continuous Real is interpolated): the Feedthrough FMU copies
+/// each input to its output, and its reference result never sets one. From an input file (held between rows), every type is one batch of one value, the
 /// master's direct path for Reals and its buffered path for the others.
 #[test]
 fn issue_13_feedthrough_passes_every_input_type() {
@@ -301,12 +301,14 @@ fn issue_13_feedthrough_passes_every_input_type() {
         "Int32_output",
         "Boolean_output",
         "Enumeration_output",
+        "Float64_discrete_output",
     ]
     .map(String::from);
-    let header = "time,Float64_continuous_input,Int32_input,Boolean_input,Enumeration_input";
-    let rows = ["0,0.5,3,false,1", "0.35,2.5,-7,true,2"];
+    let header = "time,Float64_continuous_input,Int32_input,Boolean_input,Enumeration_input,\
+                  Float64_discrete_input";
+    let rows = ["0,0.5,3,false,1,4", "0.35,2.5,-7,true,2,6"];
     let result = run_with_inputs(&system, dir.path(), header, rows, &outputs);
-    let (before, after) = ([0.5, 3.0, 0.0, 1.0], [2.5, -7.0, 1.0, 2.0]);
+    let (before, after) = ([0.5, 3.0, 0.0, 1.0, 4.0], [2.5, -7.0, 1.0, 2.0, 6.0]);
     assert_ramped_then_held(&result, &outputs, 0.35, &before, &after);
 }
 

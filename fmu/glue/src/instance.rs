@@ -141,16 +141,6 @@ impl<M: Model> Instance<M> {
         self.state
     }
 
-    /// The current time [s].
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-
-    /// The model, for tests.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
     /// Logs a refusal in its status category and moves the instance into the error (or
     /// fatal) state for fmi2Error (fmi2Fatal): the status only gets worse.
     pub(crate) fn refuse(&mut self, error: &CallError) -> Status {

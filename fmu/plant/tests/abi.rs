@@ -344,3 +344,59 @@ fn issue_15_a_remembered_set_batch_is_still_refused_where_it_is_not_allowed() {
     assert!(s.last_message().contains("X0"), "{}", s.last_message());
     assert_eq!(s.get_real(&X[..2]).1, vec![0.01, -0.02]);
 }
+
+/// fmi2SetupExperiment refuses a start time that is not finite, a stop time before the
+/// start and a defined tolerance that is not positive, each with what was expected; a stop
+/// time equal to the start and a positive tolerance are accepted.
+#[test]
+fn issue_15_setup_experiment_checks_its_arguments() {
+    let bin = binary();
+    let setup = |tolerance: Option<f64>, start: f64, stop: Option<f64>| {
+        let s = bin.instantiate("plant", &guid(), None, false);
+        let f = bin.functions();
+        // SAFETY: fmi2SetupExperiment's signature, on a live instance of this binary.
+        let status = unsafe {
+            (f.setup_experiment)(
+                s.c,
+                i32::from(tolerance.is_some()),
+                tolerance.unwrap_or(0.0),
+                start,
+                i32::from(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        };
+        (status, s.last_message())
+    };
+    assert_eq!(setup(Some(1e-6), 0.5, Some(0.5)).0, OK);
+    for (tolerance, start, stop, expected) in [
+        (Some(0.0), 0.0, None, "expected tolerance > 0 but was 0.0"),
+        (
+            Some(-1e-6),
+            0.0,
+            None,
+            "expected tolerance > 0 but was -1e-6",
+        ),
+        (
+            Some(f64::NAN),
+            0.0,
+            None,
+            "expected tolerance > 0 but was NaN",
+        ),
+        (
+            None,
+            f64::NAN,
+            None,
+            "expected a finite startTime but was NaN",
+        ),
+        (
+            None,
+            1.0,
+            Some(0.5),
+            "expected stopTime >= startTime = 1.0 but was 0.5",
+        ),
+    ] {
+        let (status, message) = setup(tolerance, start, stop);
+        assert_eq!(status, ERROR, "{tolerance:?} {start} {stop:?}");
+        assert!(message.contains(expected), "{message}");
+    }
+}
