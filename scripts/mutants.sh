@@ -74,7 +74,8 @@
 # - fmu/glue/src/instance.rs, the dense row index (`index_rows` -> vec![], its bounds
 #   `max > MAX_INDEXED_VR || ...` mutated, `1 << 14` -> `>>`, `settable_mask`'s `n += 1` ->
 #   `*=`): without the index, or with empty settable masks, every reference is looked up
-#   in the table and every Set batch checked in full, with the same answers (a cost).
+#   in the table and every Set batch checked in full, with the same answers (a cost); so
+#   too `settable_states` without its indexed arm (the table lookup gives the same mask).
 #   `refuse`'s fatal arm and its guard `self.state != FmuState::Fatal`: no error of the
 #   glue has fmi2Fatal status (a model fails with an error or a discard), so the fatal state
 #   is never entered; the arm is kept so that a fatal status, if one is ever added, latches
@@ -82,6 +83,12 @@
 # - harness/src/exchange.rs, `Gets`/`Sets`/`Exchange::is_empty` -> false (an empty group is
 #   then run, and does nothing) and `Batch<T, Source>::set`'s `!self.all_known` -> `all_known`
 #   (the batch is then set value by value, every value known: the same inputs, in more calls).
+# Not killed yet (not equivalent): harness/src/plan.rs, `initial_values` (the start value of
+# a source standing in until it is read: replaced, emptied, or its first-wins test turned
+# around). It only shows when a component is initialized before its source and reads the
+# input in initialization mode: a Jacobi cycle between components through an output with a
+# start value. No FMU in the tests has such an output; with Gauss-Seidel every input is set
+# again at t_0 after its source is read.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
