@@ -400,3 +400,23 @@ fn issue_15_setup_experiment_checks_its_arguments() {
         assert!(message.contains(expected), "{message}");
     }
 }
+
+/// The communication point is matched to the instance's time relative to its size (1e-12
+/// of it, at least 1e-12 s): at t = 1000 s, a master 0.5 ns off (a running sum's drift) is
+/// accepted, one 5 ns off is refused with both times.
+#[test]
+fn issue_15_the_communication_point_tolerance_scales_with_the_time() {
+    let bin = binary();
+    let at_1000 = || {
+        let s = bin.instantiate("plant", &guid(), None, false);
+        assert_eq!(s.setup(1000.0, None), OK);
+        assert_eq!(s.enter(), OK);
+        assert_eq!(s.exit(), OK, "{}", s.last_message());
+        s
+    };
+    let s = at_1000();
+    assert_eq!(s.step(1000.0 + 5e-10, 1e-4), OK, "{}", s.last_message());
+    let s = at_1000();
+    assert_eq!(s.step(1000.0 + 5e-9, 1e-4), ERROR);
+    assert!(s.last_message().contains("1000.000000005"), "{}", s.last_message());
+}
