@@ -331,6 +331,15 @@ fn discard_then_status_queries_and_terminate() {
     f.init();
     assert_eq!(f.set_real(VR_U, 1000.0), OK);
     assert_eq!(f.step(0.0, 0.01), OK); // y = 20
+    let mut going_on = FMI2_TRUE;
+    // SAFETY: live instance, writable output.
+    unsafe {
+        assert_eq!(entry::get_boolean_status::<M>(f.c, 3, &mut going_on), OK);
+    }
+    assert_eq!(
+        going_on, FMI2_FALSE,
+        "not terminated after a completed step"
+    );
     assert_eq!(f.step(0.01, 0.1), DISCARD); // y would be 220
     assert!(m
         .lock()
@@ -444,6 +453,13 @@ fn debug_logging_categories() {
             .unwrap()
             .iter()
             .any(|x| x.1 == "logCalls" && x.2 == "fmi2SetupExperiment"));
+        assert_eq!((f.enter(), f.exit(), f.step(0.0, 0.25)), (OK, OK, OK));
+        let call = "fmi2DoStep(currentCommunicationPoint=0.0, communicationStepSize=0.25)";
+        assert!(m
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|x| x.1 == "logCalls" && x.2 == call));
         f.reset();
         let cats = [ptr(&unknown)];
         assert_eq!(

@@ -418,5 +418,9 @@ fn issue_15_the_communication_point_tolerance_scales_with_the_time() {
     assert_eq!(s.step(1000.0 + 5e-10, 1e-4), OK, "{}", s.last_message());
     let s = at_1000();
     assert_eq!(s.step(1000.0 + 5e-9, 1e-4), ERROR);
-    assert!(s.last_message().contains("1000.000000005"), "{}", s.last_message());
+    assert!(
+        s.last_message().contains("1000.000000005"),
+        "{}",
+        s.last_message()
+    );
 }
