@@ -75,7 +75,8 @@
 #   `max > MAX_INDEXED_VR || ...` mutated, `1 << 14` -> `>>`, `settable_mask`'s `n += 1` ->
 #   `*=`): without the index, or with empty settable masks, every reference is looked up
 #   in the table and every Set batch checked in full, with the same answers (a cost); so
-#   too `settable_states` without its indexed arm (the table lookup gives the same mask).
+#   too `settable_states` without its indexed arm and `check_gettable`'s indexed guard
+#   `r.access == access` -> false (the table lookup gives the same mask and answer).
 #   `refuse`'s fatal arm and its guard `self.state != FmuState::Fatal`: no error of the
 #   glue has fmi2Fatal status (a model fails with an error or a discard), so the fatal state
 #   is never entered; the arm is kept so that a fatal status, if one is ever added, latches
@@ -83,6 +84,12 @@
 # - harness/src/exchange.rs, `Gets`/`Sets`/`Exchange::is_empty` -> false (an empty group is
 #   then run, and does nothing) and `Batch<T, Source>::set`'s `!self.all_known` -> `all_known`
 #   (the batch is then set value by value, every value known: the same inputs, in more calls).
+# - fmu/glue/src/parameter.rs, the `Value` accessors' defaults (`real`, `integer`, `boolean`,
+#   `text` -> Some(..) for a parameter of another type): the glue refuses a reference of
+#   another type before the model is asked, so they are not reached through the C ABI.
+# Not killed yet (not equivalent): fmu/glue/src/instance.rs, `free_all_states` and `Drop` as
+# (): the snapshots still held at fmi2FreeInstance leak, which no test observes (a leak
+# checker would: valgrind over the plant's ABI tests is the way to see it).
 # Not killed yet (not equivalent): harness/src/plan.rs, `initial_values` (the start value of
 # a source standing in until it is read: replaced, emptied, or its first-wins test turned
 # around). It only shows when a component is initialized before its source and reads the

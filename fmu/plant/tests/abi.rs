@@ -424,3 +424,22 @@ fn issue_15_the_communication_point_tolerance_scales_with_the_time() {
         s.last_message()
     );
 }
+
+/// A freed FMU state is forgotten by its instance: passing the old handle again is refused
+/// (the instance looks it up among the states it holds before touching it), not restored.
+#[test]
+fn issue_15_a_freed_fmu_state_is_refused_afterwards() {
+    let bin = binary();
+    let s = started(&bin);
+    let mut state: fmi2FMUstate = null_mut();
+    assert_eq!(s.get_state(&mut state), OK);
+    let handle = state;
+    assert_eq!(s.free_state(&mut state), OK);
+    assert!(state.is_null());
+    assert_eq!(s.set_state(handle), ERROR);
+    assert!(
+        s.last_message().contains("already freed"),
+        "{}",
+        s.last_message()
+    );
+}
