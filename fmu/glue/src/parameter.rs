@@ -584,4 +584,16 @@ mod tests {
         let all: [Variable; 3] = concat(&[a], &[PERIOD, a]);
         assert_eq!(all.map(|v| v.vr), [1, 110, 1]);
     }
+
+    /// Each Rust type takes a start value of its own type as it is, and its default from
+    /// any other (no model's String parameter has a non-empty start today).
+    #[test]
+    fn issue_15_a_start_value_of_its_own_type_is_taken_as_it_is() {
+        assert_eq!(String::from_start(Start::String("left.toml")), "left.toml");
+        assert_eq!(String::from_start(Start::Real(2.0)), "");
+        assert_eq!(f64::from_start(Start::Real(-2.5)), -2.5);
+        assert_eq!(i32::from_start(Start::Integer(-3)), -3);
+        assert!(bool::from_start(Start::Boolean(true)));
+        assert_eq!(i32::from_start(Start::None), 0);
+    }
 }
