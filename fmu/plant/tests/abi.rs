@@ -36,6 +36,11 @@ fn guid() -> String {
 }
 
 fn started(bin: &Binary) -> Slave<'_> {
+    started_at(bin, 0.0, Some(1.0))
+}
+
+/// An instance initialized for an experiment from `start` to `stop` [s].
+fn started_at(bin: &Binary, start: f64, stop: Option<f64>) -> Slave<'_> {
     let s = bin.instantiate(
         "plant",
         &guid(),
@@ -43,7 +48,7 @@ fn started(bin: &Binary) -> Slave<'_> {
         false,
     );
     assert!(!s.c.is_null());
-    assert_eq!(s.setup(0.0, Some(1.0)), OK);
+    assert_eq!(s.setup(start, stop), OK);
     assert_eq!(s.enter(), OK);
     assert_eq!(s.exit(), OK, "{}", s.last_message());
     s
@@ -407,16 +412,9 @@ fn issue_15_setup_experiment_checks_its_arguments() {
 #[test]
 fn issue_15_the_communication_point_tolerance_scales_with_the_time() {
     let bin = binary();
-    let at_1000 = || {
-        let s = bin.instantiate("plant", &guid(), None, false);
-        assert_eq!(s.setup(1000.0, None), OK);
-        assert_eq!(s.enter(), OK);
-        assert_eq!(s.exit(), OK, "{}", s.last_message());
-        s
-    };
-    let s = at_1000();
+    let s = started_at(&bin, 1000.0, None);
     assert_eq!(s.step(1000.0 + 5e-10, 1e-4), OK, "{}", s.last_message());
-    let s = at_1000();
+    let s = started_at(&bin, 1000.0, None);
     assert_eq!(s.step(1000.0 + 5e-9, 1e-4), ERROR);
     assert!(
         s.last_message().contains("1000.000000005"),
