@@ -405,7 +405,7 @@ pub fn block_index(block: &[u32], r: u32) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::block_index;
+    use super::{block_index, Start};
 
     #[test]
     fn block_index_finds_every_element_of_consecutive_and_scattered_blocks_and_nothing_else() {
@@ -417,5 +417,22 @@ mod tests {
                 assert_eq!(block_index(block, r), None, "{r} in {block:?}");
             }
         }
+    }
+
+    /// Start values compare by the value they give: a derived Real by what its function
+    /// returns, to the bit; values of different types never equal.
+    #[test]
+    fn issue_15_start_values_are_equal_when_they_give_the_same_value() {
+        fn one() -> f64 {
+            1.0
+        }
+        assert_eq!(Start::Real(1.0), Start::Derived(one));
+        assert_ne!(Start::Real(1.5), Start::Derived(one));
+        assert_ne!(Start::Real(0.0), Start::Real(-0.0));
+        assert_ne!(Start::Real(1.0), Start::Integer(1));
+        assert_ne!(Start::Integer(1), Start::Boolean(true));
+        assert_ne!(Start::String("a"), Start::String("b"));
+        assert_eq!(Start::None, Start::None);
+        assert_ne!(Start::None, Start::Integer(0));
     }
 }
