@@ -90,6 +90,10 @@
 # Not killed yet (not equivalent): fmu/glue/src/instance.rs, `free_all_states` and `Drop` as
 # (): the snapshots still held at fmi2FreeInstance leak, which no test observes (a leak
 # checker would: valgrind over the plant's ABI tests is the way to see it).
+# Not killed yet (not equivalent): fmu/glue/src/variable.rs,
+# `InitialDependencies::value_references`, `&&` -> `||` in "a parameter with initial exact":
+# it would also list a variable of another causality with initial exact, which no table of
+# the two FMUs has (the glue's test model could be given one).
 # Not killed yet (not equivalent): harness/src/plan.rs, `initial_values` (the start value of
 # a source standing in until it is read: replaced, emptied, or its first-wins test turned
 # around). It only shows when a component is initialized before its source and reads the

@@ -596,4 +596,48 @@ mod tests {
         assert!(bool::from_start(Start::Boolean(true)));
         assert_eq!(i32::from_start(Start::None), 0);
     }
+
+    /// The standard's table (FMI 2.0, 4.2.4) for fmi2Set*: inputs in instantiated,
+    /// initialization mode and stepComplete; parameters with initial exact in the first two,
+    /// tunable ones also in stepComplete; never an output, whatever its initial.
+    #[test]
+    fn issue_15_who_may_be_set_in_which_state() {
+        use crate::state::FmuState::*;
+        use crate::variable::{Causality, Variability};
+        let states = [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            Terminated,
+            Error,
+        ];
+        let settable = |v: &Variable| states.map(|s| v.settable_in(s));
+        let tunable = Variable {
+            variability: Variability::Tunable,
+            ..PERIOD
+        };
+        let input = Variable {
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            initial: Initial::None,
+            ..PERIOD
+        };
+        let output = Variable {
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            initial: Initial::Exact,
+            ..PERIOD
+        };
+        assert_eq!(settable(&PERIOD), [true, true, false, false, false]);
+        assert_eq!(settable(&tunable), [true, true, true, false, false]);
+        assert_eq!(settable(&input), [true, true, true, false, false]);
+        assert_eq!(settable(&output), [false; 5]);
+        assert_eq!(PERIOD.settable_when(), "instantiated or initializationMode");
+        let always = "instantiated, initializationMode or stepComplete";
+        assert_eq!(
+            (tunable.settable_when(), input.settable_when()),
+            (always, always)
+        );
+        assert_eq!(output.settable_when(), "never (it is an output)");
+    }
 }

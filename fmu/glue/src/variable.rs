@@ -378,11 +378,6 @@ impl ModelInfo {
             .collect()
     }
 
-    /// The row named `name`.
-    pub fn variable_named(&self, name: &str) -> Option<&'static Variable> {
-        self.variables.iter().find(|v| v.name == name)
-    }
-
     /// The GUID: a hash of the whole interface, so that it changes whenever the variables,
     /// types or identity change and an importer never pairs an XML with the wrong binary.
     pub fn guid(&self) -> String {
