@@ -445,7 +445,7 @@ impl ControllerFmu {
             if let Some(i) = input_index(r) {
                 return Ok(self.q[i]);
             }
-            return Err(fail(format!("no Real with value reference {r}")));
+            return Err(ModelFailure::no_variable("Real", r));
         };
         if let Some(running) = &self.running {
             if running.evaluated {
@@ -675,7 +675,7 @@ impl FmiModel for ControllerFmu {
             return Ok(value);
         }
         if r != vr::SEGMENT {
-            return Err(fail(format!("no Integer with value reference {r}")));
+            return Err(ModelFailure::no_variable("Integer", r));
         }
         // Time only, like X_d: the pending tick's sample, else the last tick's.
         let segment = match self.pending()? {
@@ -697,7 +697,7 @@ impl FmiModel for ControllerFmu {
         match self.params.get_boolean(r) {
             Some(value) => Ok(value),
             None if r == vr::FAULT => self.faulted(),
-            None => Err(fail(format!("no Boolean with value reference {r}"))),
+            None => Err(ModelFailure::no_variable("Boolean", r)),
         }
     }
 
@@ -712,7 +712,7 @@ impl FmiModel for ControllerFmu {
     fn get_string(&mut self, r: u32) -> Result<String, ModelFailure> {
         match self.params.get_text(r) {
             Some(text) => Ok(text.to_owned()),
-            None => Err(fail(format!("no String with value reference {r}"))),
+            None => Err(ModelFailure::no_variable("String", r)),
         }
     }
 

@@ -29,6 +29,12 @@ impl ModelFailure {
         ModelFailure::Error(message.into())
     }
 
+    /// The error of a model asked for a variable of `kind` ("Real", "Integer", ...) with
+    /// reference `vr` that it does not have.
+    pub fn no_variable(kind: &str, vr: u32) -> ModelFailure {
+        ModelFailure::error(format!("no {kind} with value reference {vr}"))
+    }
+
     /// The status the glue returns for it.
     pub fn status(&self) -> Status {
         match self {
@@ -113,12 +119,6 @@ impl<'a> Log<'a> {
     }
 }
 
-/// The error of a model asked for a variable of `kind` with reference `vr` that it does not
-/// have.
-fn no_variable(kind: &str, vr: u32) -> ModelFailure {
-    ModelFailure::error(format!("no {kind} with value reference {vr}"))
-}
-
 /// A model behind the FMI 2.0 CS API. `Clone` is its FMU state: fmi2GetFMUstate stores a
 /// clone, fmi2SetFMUstate puts one back. For serialization the model writes the values it
 /// cannot rebuild ([`Model::write_state`]); reading starts from a clone of the instance's
@@ -184,21 +184,21 @@ pub trait Model: Clone + Send + 'static {
     /// Reads an Integer or Enumeration. By default (a model without any) an error: the
     /// glue checks every reference against [`Model::INFO`] first, so it is not called.
     fn get_integer(&mut self, vr: u32) -> Result<i32, ModelFailure> {
-        Err(no_variable("Integer", vr))
+        Err(ModelFailure::no_variable("Integer", vr))
     }
     /// Writes an Integer or Enumeration that may be set now. By default an error, as
     /// [`Model::get_integer`].
     fn set_integer(&mut self, vr: u32, _value: i32) -> Result<(), ModelFailure> {
-        Err(no_variable("Integer", vr))
+        Err(ModelFailure::no_variable("Integer", vr))
     }
     /// Reads a Boolean. By default an error, as [`Model::get_integer`].
     fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelFailure> {
-        Err(no_variable("Boolean", vr))
+        Err(ModelFailure::no_variable("Boolean", vr))
     }
     /// Writes a Boolean that may be set now. By default an error, as
     /// [`Model::get_integer`].
     fn set_boolean(&mut self, vr: u32, _value: bool) -> Result<(), ModelFailure> {
-        Err(no_variable("Boolean", vr))
+        Err(ModelFailure::no_variable("Boolean", vr))
     }
     /// Reads a String.
     fn get_string(&mut self, vr: u32) -> Result<String, ModelFailure>;

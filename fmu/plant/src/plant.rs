@@ -285,9 +285,7 @@ impl FmiModel for Plant {
         if let Some(i) = index_in(&vr::TAU, r) {
             return Ok(self.tau[i]);
         }
-        Err(ModelFailure::error(format!(
-            "no Real with value reference {r}"
-        )))
+        Err(ModelFailure::no_variable("Real", r))
     }
 
     fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), ModelFailure> {
@@ -377,9 +375,7 @@ impl FmiModel for Plant {
     fn get_string(&mut self, r: u32) -> Result<String, ModelFailure> {
         match self.params.get_text(r) {
             Some(text) => Ok(text.to_owned()),
-            None => Err(ModelFailure::error(format!(
-                "no String with value reference {r}"
-            ))),
+            None => Err(ModelFailure::no_variable("String", r)),
         }
     }
 
