@@ -190,11 +190,9 @@ impl<T: Exchanged> Batch<T, usize> {
         if self.links.is_empty() {
             return Ok(());
         }
-        let stored = match &self.direct {
-            Some(range) => T::get_stored(instance, &self.refs, &mut values.numbers[range.clone()]),
-            None => None,
-        };
-        match stored {
+        let direct = self.direct.clone();
+        let refs = &self.refs;
+        match direct.and_then(|range| T::get_stored(instance, refs, &mut values.numbers[range])) {
             Some(done) => done?,
             None => {
                 T::get(instance, &self.refs, &mut self.buf)?;
