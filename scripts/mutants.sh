@@ -87,19 +87,6 @@
 # - fmu/glue/src/parameter.rs, the `Value` accessors' defaults (`real`, `integer`, `boolean`,
 #   `text` -> Some(..) for a parameter of another type): the glue refuses a reference of
 #   another type before the model is asked, so they are not reached through the C ABI.
-# Not killed yet (not equivalent): fmu/glue/src/instance.rs, `free_all_states` and `Drop` as
-# (): the snapshots still held at fmi2FreeInstance leak, which no test observes (a leak
-# checker would: valgrind over the plant's ABI tests is the way to see it).
-# Not killed yet (not equivalent): fmu/glue/src/variable.rs,
-# `InitialDependencies::value_references`, `&&` -> `||` in "a parameter with initial exact":
-# it would also list a variable of another causality with initial exact, which no table of
-# the two FMUs has (the glue's test model could be given one).
-# Not killed yet (not equivalent): harness/src/plan.rs, `initial_values` (the start value of
-# a source standing in until it is read: replaced, emptied, or its first-wins test turned
-# around). It only shows when a component is initialized before its source and reads the
-# input in initialization mode: a Jacobi cycle between components through an output with a
-# start value. No FMU in the tests has such an output; with Gauss-Seidel every input is set
-# again at t_0 after its source is read.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -14,6 +14,7 @@
 //! x for Dahlquist at h = 0.1), millions of times more.
 use std::path::{Path, PathBuf};
 
+use dualv_harness::plan::Plan;
 use dualv_harness::{simulate, SimulationOptions, SimulationResult, StopReason, System};
 
 /// Values agree to within this relative error (and `ABSOLUTE` near zero).
@@ -381,4 +382,73 @@ fn issue_13_a_chain_of_feedthroughs_relays_reals_integers_and_booleans() {
         &[-1.0, 5.0, 1.0],
         &[1.0, -2.0, 0.0],
     );
+}
+
+/// Until a source is read, its start value stands in (`Plan::initial`): BouncingBall's h
+/// and v are outputs with initial exact (start 1 and 0), read into one slot each however
+/// many inputs they feed; Feedthrough's outputs are calculated, so theirs has none.
+#[test]
+fn issue_15_the_plan_starts_each_slot_with_its_sources_start_value_once() {
+    let dir = tempfile::tempdir().unwrap();
+    for fmu in ["BouncingBall.fmu", "Feedthrough.fmu"] {
+        std::fs::copy(reference_dir().join(fmu), dir.path().join(fmu)).unwrap();
+    }
+    let connector = |name: &str, kind: &str| {
+        format!("<ssd:Connector name=\"{name}\" kind=\"{kind}\"><ssc:Real/></ssd:Connector>")
+    };
+    let feedthrough = |name: &str| {
+        format!(
+            "<ssd:Component name=\"{name}\" type=\"application/x-fmu-sharedlibrary\" \
+             source=\"Feedthrough.fmu\"><ssd:Connectors>{}{}{}</ssd:Connectors>\
+             </ssd:Component>",
+            connector("Float64_continuous_input", "input"),
+            connector("Float64_discrete_input", "input"),
+            connector("Float64_continuous_output", "output"),
+        )
+    };
+    let ball = format!(
+        "<ssd:Component name=\"ball\" type=\"application/x-fmu-sharedlibrary\" \
+         source=\"BouncingBall.fmu\"><ssd:Connectors>{}{}</ssd:Connectors></ssd:Component>",
+        connector("h", "output"),
+        connector("v", "output"),
+    );
+    let connection = |from: &str, out: &str, to: &str, input: &str| {
+        format!(
+            "<ssd:Connection startElement=\"{from}\" startConnector=\"{out}\" \
+             endElement=\"{to}\" endConnector=\"{input}\"/>"
+        )
+    };
+    let connections = [
+        connection("ball", "h", "a", "Float64_continuous_input"),
+        connection("ball", "v", "a", "Float64_discrete_input"),
+        connection("ball", "h", "b", "Float64_continuous_input"),
+        connection(
+            "a",
+            "Float64_continuous_output",
+            "b",
+            "Float64_discrete_input",
+        ),
+    ]
+    .concat();
+    let ssd = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\
+         <ssd:SystemStructureDescription version=\"1.0\" name=\"Starts\" \
+         xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\">\
+         <ssd:System name=\"Starts\"><ssd:Elements>{}{}{ball}</ssd:Elements>\
+         <ssd:Connections>{connections}</ssd:Connections></ssd:System>\
+         </ssd:SystemStructureDescription>",
+        feedthrough("a"),
+        feedthrough("b"),
+    );
+    let path = dir.path().join("starts.ssd");
+    std::fs::write(&path, ssd).unwrap();
+    let system = System::open(&path, None).unwrap();
+    let plan = Plan::new(&system, &SimulationOptions::default(), None).unwrap();
+    let slot = |name: &str| plan.columns.iter().find(|c| c.name == name).unwrap().slot;
+    let mut initial = plan.initial.clone();
+    initial.sort_by_key(|(s, _)| *s);
+    let mut expected = vec![(slot("ball.h"), 1.0), (slot("ball.v"), 0.0)];
+    expected.sort_by_key(|(s, _)| *s);
+    assert_eq!(initial, expected);
 }

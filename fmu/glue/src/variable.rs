@@ -400,7 +400,7 @@ pub fn block_index(block: &[u32], r: u32) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::{block_index, Start};
+    use super::*;
 
     #[test]
     fn block_index_finds_every_element_of_consecutive_and_scattered_blocks_and_nothing_else() {
@@ -429,5 +429,55 @@ mod tests {
         assert_ne!(Start::String("a"), Start::String("b"));
         assert_eq!(Start::None, Start::None);
         assert_ne!(Start::None, Start::Integer(0));
+    }
+
+    const fn row(vr: u32, causality: Causality, initial: Initial) -> Variable {
+        Variable {
+            name: "v",
+            vr,
+            ty: VarType::Real,
+            causality,
+            variability: Variability::Continuous,
+            initial,
+            start: Start::None,
+            unit: None,
+            display_unit: None,
+            description: "",
+            depends_on: &[],
+            initial_depends_on: InitialDependencies::Knowns,
+            min: None,
+            max: None,
+        }
+    }
+
+    /// Only parameters with initial exact join the listed inputs: an output with initial
+    /// exact (FMI 2.0 allows one) or a computed parameter is no initial dependency.
+    #[test]
+    fn issue_15_initial_dependencies_are_the_exact_parameters_and_the_listed_inputs() {
+        static ROWS: [Variable; 5] = [
+            row(1, Causality::Parameter, Initial::Exact),
+            row(2, Causality::Output, Initial::Exact),
+            row(3, Causality::Parameter, Initial::Calculated),
+            row(4, Causality::Input, Initial::None),
+            row(5, Causality::Input, Initial::None),
+        ];
+        static INFO: ModelInfo = ModelInfo {
+            model_name: "m",
+            model_identifier: "m",
+            description: "",
+            documentation: "",
+            log_events: "",
+            units: &[],
+            enumerations: &[],
+            default_experiment: DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 1.0,
+                step_size: 0.1,
+            },
+            variables: &ROWS,
+        };
+        let listed = InitialDependencies::Parameters(&[5]);
+        assert_eq!(listed.value_references(&INFO), Some(vec![1, 5]));
+        assert_eq!(InitialDependencies::Knowns.value_references(&INFO), None);
     }
 }

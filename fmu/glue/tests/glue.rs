@@ -437,6 +437,28 @@ fn fmu_state_round_trip_is_bit_exact_and_serialization_is_checked() {
     }
 }
 
+/// fmi2FreeInstance also frees the FMU states the importer still holds (FMI 2.0 leaves
+/// them to the FMU then): a state never given to fmi2FreeFMUstate is not leaked.
+#[test]
+fn issue_15_free_instance_frees_the_fmu_states_still_held() {
+    let m = Messages::default();
+    let f = Fmu::new(&m);
+    f.init();
+    let (mut first, mut second): (fmi2FMUstate, fmi2FMUstate) = (null_mut(), null_mut());
+    // SAFETY: live instance, writable slots.
+    unsafe {
+        assert_eq!(entry::get_fmu_state::<M>(f.c, &mut first), OK);
+        assert_eq!(entry::get_fmu_state::<M>(f.c, &mut second), OK);
+    }
+    assert_eq!(live_copies_of_last_model(), 3, "the model and two states");
+    drop(f);
+    assert_eq!(
+        live_copies_of_last_model(),
+        0,
+        "fmi2FreeInstance left FMU states alive"
+    );
+}
+
 #[test]
 fn debug_logging_categories() {
     let m = Messages::default();

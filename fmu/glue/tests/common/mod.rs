@@ -1,8 +1,9 @@
 //! A minimal model and a recording logger for the glue's tests.
 #![allow(dead_code)]
 
+use std::cell::RefCell;
 use std::ffi::{c_char, c_void, CStr, CString};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex, Weak};
 
 use dualv_fmi2::ffi::*;
 use dualv_fmi2::*;
@@ -18,6 +19,20 @@ pub struct Integrator {
     pub flag: bool,
     pub label: String,
     pub steps: i32,
+    /// Shared by every copy of this model (the instance's and its FMU states'): how many
+    /// are alive, for the tests that check nothing is leaked.
+    pub copies: Arc<()>,
+}
+
+thread_local! {
+    /// The copy count of the model last created on this thread.
+    static LAST_COPIES: RefCell<Weak<()>> = const { RefCell::new(Weak::new()) };
+}
+
+/// How many copies of the model last created on this thread (by fmi2Instantiate or
+/// fmi2Reset) are alive.
+pub fn live_copies_of_last_model() -> usize {
+    LAST_COPIES.with(|w| w.borrow().strong_count())
 }
 
 pub const VR_K: u32 = 1;
@@ -193,7 +208,10 @@ impl Model for Integrator {
     const INFO: &'static ModelInfo = &INFO;
 
     fn new(_env: &Environment) -> Result<Self, ModelFailure> {
+        let copies = Arc::new(());
+        LAST_COPIES.with(|w| *w.borrow_mut() = Arc::downgrade(&copies));
         Ok(Integrator {
+            copies,
             k: 2.0,
             u: 0.0,
             y: 0.0,
