@@ -317,6 +317,19 @@ fn issue_13_feedthrough_passes_every_input_type() {
 /// that no one here wrote (the first's outputs, driven by an input file, are the second's
 /// inputs), through the master's slots for each type. (String connections are refused by
 /// the harness, with a message.)
+/// An SSD of one system named `name`, with its components and connections as XML.
+fn ssd_document(name: &str, elements: &str, connections: &str) -> String {
+    format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\
+         <ssd:SystemStructureDescription version=\"1.0\" name=\"{name}\" \
+         xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\">\
+         <ssd:System name=\"{name}\"><ssd:Elements>{elements}</ssd:Elements>\
+         <ssd:Connections>{connections}</ssd:Connections></ssd:System>\
+         </ssd:SystemStructureDescription>"
+    )
+}
+
 #[test]
 fn issue_13_a_chain_of_feedthroughs_relays_reals_integers_and_booleans() {
     let dir = tempfile::tempdir().unwrap();
@@ -354,17 +367,8 @@ fn issue_13_a_chain_of_feedthroughs_relays_reals_integers_and_booleans() {
             )
         })
         .collect();
-    let ssd = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\
-         <ssd:SystemStructureDescription version=\"1.0\" name=\"Chain\" \
-         xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
-         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\">\
-         <ssd:System name=\"Chain\"><ssd:Elements>{}{}</ssd:Elements>\
-         <ssd:Connections>{connections}</ssd:Connections></ssd:System>\
-         </ssd:SystemStructureDescription>",
-        component("b"),
-        component("a")
-    );
+    let elements = [component("b"), component("a")].concat();
+    let ssd = ssd_document("Chain", &elements, &connections);
     let path = dir.path().join("chain.ssd");
     std::fs::write(&path, ssd).unwrap();
     let system = System::open(&path, None).unwrap();
@@ -430,17 +434,8 @@ fn issue_15_the_plan_starts_each_slot_with_its_sources_start_value_once() {
         ),
     ]
     .concat();
-    let ssd = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\
-         <ssd:SystemStructureDescription version=\"1.0\" name=\"Starts\" \
-         xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
-         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\">\
-         <ssd:System name=\"Starts\"><ssd:Elements>{}{}{ball}</ssd:Elements>\
-         <ssd:Connections>{connections}</ssd:Connections></ssd:System>\
-         </ssd:SystemStructureDescription>",
-        feedthrough("a"),
-        feedthrough("b"),
-    );
+    let elements = [feedthrough("a"), feedthrough("b"), ball].concat();
+    let ssd = ssd_document("Starts", &elements, &connections);
     let path = dir.path().join("starts.ssd");
     std::fs::write(&path, ssd).unwrap();
     let system = System::open(&path, None).unwrap();
