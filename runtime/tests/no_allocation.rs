@@ -84,3 +84,23 @@ fn a_gain_swap_through_the_host_link_allocates_nothing_in_the_cycle() {
     );
     assert_eq!(allocations(), 0);
 }
+
+/// The baseline's loop (`dualv-drive baseline`), calibration included, allocates nothing
+/// either: its execution times are read beside the runtime's as the machine's share, so it
+/// must not carry costs the cycle does not have. Calibration needs a clock that measures
+/// (the monotonic one, a few hundred cycles); the long run is on virtual time.
+#[test]
+fn the_baseline_loop_allocates_nothing() {
+    use dualv_runtime::baseline::{calibrate, run, Sample};
+    use dualv_runtime::clock::{MonotonicClock, VirtualClock};
+
+    let mut samples = vec![Sample::default(); 10_000];
+    let mut scratch = vec![Sample::default(); 200];
+    watch(true);
+    let (work, _) = calibrate(&mut MonotonicClock, 2_000, 100_000, &mut scratch);
+    let overruns = run(&mut VirtualClock::new(), &work, 100_000, &mut samples);
+    watch(false);
+    assert_eq!(overruns, 0, "a virtual clock never overruns");
+    assert!(samples.iter().all(|s| s.latency_ns == 0));
+    assert_eq!(allocations(), 0);
+}
