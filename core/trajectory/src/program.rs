@@ -516,3 +516,29 @@ fn check_joins(segments: &[Segment]) -> Result<Vec<Join>, ProgramError> {
     }
     Ok(joins)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn join(velocity: f64, acceleration: f64) -> Join {
+        Join {
+            segment: 1,
+            time: 0.0,
+            position_gap: Pose::zeros(),
+            velocity_jump: Pose::new(0.0, -velocity, 0.0),
+            acceleration_jump: Pose::new(0.0, 0.0, -acceleration),
+        }
+    }
+
+    /// A jump is a change of more than JOIN_JUMP, in any coordinate and either sign: a
+    /// change of exactly JOIN_JUMP (the tolerance published in the README) is still C2.
+    #[test]
+    fn issue_15_a_join_jumps_only_beyond_the_tolerance() {
+        let above = JOIN_JUMP * (1.0 + f64::EPSILON);
+        assert!(!join(JOIN_JUMP, JOIN_JUMP).has_jump());
+        assert!(join(above, 0.0).velocity_jumps() && !join(above, 0.0).acceleration_jumps());
+        assert!(join(0.0, above).acceleration_jumps() && !join(0.0, above).velocity_jumps());
+        assert!(join(above, 0.0).has_jump() && join(0.0, above).has_jump());
+    }
+}
