@@ -29,6 +29,18 @@ fn rest(duration: f64) -> SegmentSpec {
     }
 }
 
+/// A circle of `radius` [m] about the origin, run in `duration` [s].
+fn circle_at_origin(radius: f64, duration: f64) -> SegmentSpec {
+    SegmentSpec::Shape {
+        duration,
+        shape: ShapeSpec::Circle {
+            centre: [0.0, 0.0],
+            radius,
+        },
+        label: None,
+    }
+}
+
 /// rest 0.3 s, move 0.7 s to the shape, the shape, rest 0.2 s, move home 0.5 s.
 fn spec_of(shape: ShapeSpec, duration: f64) -> ProgramSpec {
     ProgramSpec {
@@ -178,17 +190,7 @@ fn issue_15_classical_joins_report_their_jumps() {
     let spec = ProgramSpec {
         name: None,
         start: [0.03, 0.0, 0.0],
-        segments: vec![
-            rest(0.2),
-            SegmentSpec::Shape {
-                duration: big_t,
-                shape: ShapeSpec::Circle {
-                    centre: [0.0, 0.0],
-                    radius: r,
-                },
-                label: None,
-            },
-        ],
+        segments: vec![rest(0.2), circle_at_origin(r, big_t)],
     };
     let program = Program::build(&spec, Timing::Classical).unwrap();
     assert_eq!(program.name(), "program");
@@ -222,4 +224,81 @@ fn issue_15_classical_joins_report_their_jumps() {
     let join = Program::build(&spec, Timing::Classical).unwrap().joins()[0];
     assert!(!join.velocity_jumps(), "{join}");
     assert!(join.acceleration_jumps() && join.has_jump(), "{join}");
+}
+
+/// Leaving a classical circle for a rest jumps back: after minus before is (0, -r w) in
+/// velocity and (r w^2, 0) in acceleration (the circle ends as it started, at lambda-dot
+/// = 2 pi / T), the opposite of entering it from rest.
+#[test]
+fn issue_15_a_join_from_a_moving_shape_to_rest_jumps_by_minus_its_motion() {
+    let (r, big_t) = (0.03, 0.6);
+    let w = 2.0 * PI / big_t;
+    let spec = ProgramSpec {
+        name: None,
+        start: [0.03, 0.0, 0.0],
+        segments: vec![circle_at_origin(r, big_t), rest(0.2)],
+    };
+    let join = Program::build(&spec, Timing::Classical).unwrap().joins()[0];
+    assert!(
+        (join.velocity_jump - Pose::new(0.0, -r * w, 0.0)).amax() < 1e-15,
+        "{join}"
+    );
+    assert!(
+        (join.acceleration_jump - Pose::new(r * w * w, 0.0, 0.0)).amax() < 1e-14,
+        "{join}"
+    );
+}
+
+/// A position gap of exactly JOIN_POSITION between segments is accepted (the tolerance
+/// is "at most"); one a step of rounding above it is refused, naming the segment after.
+#[test]
+fn issue_15_a_gap_of_exactly_the_join_tolerance_is_accepted() {
+    let spec = |radius: f64| ProgramSpec {
+        name: None,
+        start: [0.0, 0.0, 0.0],
+        segments: vec![
+            rest(0.1),
+            SegmentSpec::Shape {
+                duration: 1.0,
+                shape: ShapeSpec::Circle {
+                    centre: [0.0, 0.0],
+                    radius,
+                },
+                label: None,
+            },
+        ],
+    };
+    let tolerance = dualv_trajectory::tolerances::JOIN_POSITION;
+    let at = Program::build(&spec(tolerance), Timing::Trapezoid { blend: 0.1 });
+    assert!(at.is_ok(), "{:?}", at.err());
+    let above = tolerance * (1.0 + f64::EPSILON);
+    match Program::build(&spec(above), Timing::Trapezoid { blend: 0.1 }) {
+        Err(dualv_trajectory::ProgramError::Gap { segment, .. }) => assert_eq!(segment, 1),
+        other => panic!("expected a gap before segment 1, got {other:?}"),
+    }
+}
+
+/// A move to a non-finite target is refused as such, naming the move.
+#[test]
+fn issue_15_a_move_to_a_non_finite_target_is_refused_as_such() {
+    for bad in [f64::NAN, f64::INFINITY] {
+        let spec = ProgramSpec {
+            name: None,
+            start: [0.0, 0.0, 0.0],
+            segments: vec![
+                rest(0.1),
+                SegmentSpec::Move {
+                    duration: 0.5,
+                    to: Some([0.01, bad, 0.0]),
+                    label: None,
+                },
+            ],
+        };
+        match Program::build(&spec, Timing::Classical) {
+            Err(dualv_trajectory::ProgramError::NonFiniteTarget { segment, .. }) => {
+                assert_eq!(segment, 1)
+            }
+            other => panic!("expected a non-finite target in segment 1, got {other:?}"),
+        }
+    }
 }
