@@ -599,3 +599,128 @@ fn issue_13_planned_batches_read_what_value_by_value_calls_read() {
         assert_eq!(planned.ticks_computed(), single.ticks_computed());
     }
 }
+
+/// The refusal of a step that holds too many ticks says how many it holds: 100 s at
+/// 1 us is 1e8 ticks from the first one.
+#[test]
+fn issue_15_too_many_ticks_names_the_count_the_step_holds() {
+    let mut c = initialized(|c| c.set_real(Parameter::period.vr(), 1e-6).unwrap()).unwrap();
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let e = c.do_step(0.0, 100.0, &mut Log::new(&logger)).unwrap_err();
+    let message = e.message();
+    let held: u64 = message
+        .rsplit("it holds ")
+        .next()
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no count in {message}"));
+    assert!(held.abs_diff(100_000_000) <= 1, "{message}");
+}
+
+/// A blend time of zero is refused for the trapezoid by the controller, naming the
+/// parameter (the declared range's open end); the classical timing has no blend.
+#[test]
+fn issue_15_a_zero_blend_time_is_refused_with_the_parameters_name() {
+    let e = initialized(|c| c.set_real(Parameter::blend_time.vr(), 0.0).unwrap())
+        .err()
+        .expect("blend_time = 0 accepted");
+    assert!(
+        e.contains("blend_time: expected a finite time > 0 s but was 0.0 s"),
+        "{e}"
+    );
+    let classical = initialized(|c| {
+        c.set_real(Parameter::blend_time.vr(), 0.0).unwrap();
+        c.set_integer(Parameter::timing.vr(), timing::CLASSICAL)
+            .unwrap();
+    });
+    assert!(classical.is_ok(), "{:?}", classical.err());
+}
+
+/// The feasibility check at initialization uses the configured torque_limit, not the
+/// model's: the reference experiment needs more than 1 N m, so it is refused with 1 N m.
+#[test]
+fn issue_15_feasibility_is_checked_against_the_configured_torque_limit() {
+    let e = initialized(|c| c.set_real(Parameter::torque_limit.vr(), 1.0).unwrap())
+        .err()
+        .expect("the reference experiment accepted with a 1 N m torque limit");
+    assert!(e.contains("infeasible"), "{e}");
+    assert!(initialized(|_| {}).is_ok());
+}
+
+/// A relative parameter_file is read from the resources folder (where a packed FMU
+/// carries it), not from the working directory.
+#[test]
+fn issue_15_a_relative_parameter_file_is_read_from_the_resources_folder() {
+    use dualv_formats::ModelFiles;
+    let dir = std::env::temp_dir().join(format!("dualv-controller-res-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let resources = Path::new(env!("CARGO_MANIFEST_DIR")).join("resources");
+    std::fs::copy(resources.join("reference.toml"), dir.join("reference.toml")).unwrap();
+    std::fs::write(
+        dir.join("robot.toml"),
+        dualv_model::Model::dual_v().to_toml_string(),
+    )
+    .unwrap();
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let start = |resource_dir: Option<std::path::PathBuf>| {
+        let env = Environment {
+            instance_name: "test".into(),
+            resource_dir,
+        };
+        let mut c = ControllerFmu::new(&env).unwrap();
+        c.set_string(Parameter::parameter_file.vr(), "robot.toml")
+            .unwrap();
+        c.exit_initialization(&Experiment::default(), &mut Log::new(&logger))
+            .map(|()| c)
+            .map_err(|e| e.message().to_owned())
+    };
+    let running = start(Some(dir.clone())).unwrap();
+    let missing = start(None).unwrap_err();
+    assert!(missing.contains("robot.toml"), "{missing}");
+    // A state read back rebuilds the controller from its parameters: with the file gone,
+    // the refusal says why the rebuild failed.
+    let mut w = dualv_fmi2::StateWriter::new();
+    running.write_state(&mut w);
+    let bytes = w.into_bytes();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let mut copy = running.clone();
+    match copy.read_state(&mut dualv_fmi2::StateReader::new(&bytes)) {
+        Err(dualv_fmi2::CodecError::Rejected { reason, .. }) => {
+            assert!(reason.contains("robot.toml"), "{reason}")
+        }
+        other => panic!("expected a refused rebuild, got {other:?}"),
+    }
+}
+
+/// With a communication step of half the control period, the point between two ticks
+/// holds the last tick's outputs: no tick is evaluated there, whatever q is set to.
+#[test]
+fn issue_15_between_ticks_the_outputs_are_held_and_no_tick_is_evaluated() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let mut c = initialized(|_| {}).unwrap();
+    let period = 1e-4;
+    let mut held = Vec::new();
+    let read = |c: &mut ControllerFmu| -> Vec<u64> {
+        vr::TAU
+            .iter()
+            .chain(&vr::X_D)
+            .map(|&r| c.get_real(r).unwrap().to_bits())
+            .collect()
+    };
+    for n in 0..40u32 {
+        let t = f64::from(n) * period / 2.0;
+        let q = wobbling_q(n);
+        for (r, value) in vr::Q.iter().zip(q) {
+            c.set_real(*r, value).unwrap();
+        }
+        let ticks = c.ticks_computed();
+        let outputs = read(&mut c);
+        if n % 2 == 1 {
+            assert_eq!(c.ticks_computed(), ticks, "t = {t} s: a tick between ticks");
+            assert_eq!(outputs, held, "t = {t} s");
+        } else {
+            assert_eq!(c.ticks_computed(), ticks + 1, "t = {t} s: the tick due");
+        }
+        held = outputs;
+        c.do_step(t, period / 2.0, &mut Log::new(&logger)).unwrap();
+    }
+}
