@@ -87,6 +87,15 @@
 # - fmu/glue/src/parameter.rs, the `Value` accessors' defaults (`real`, `integer`, `boolean`,
 #   `text` -> Some(..) for a parameter of another type): the glue refuses a reference of
 #   another type before the model is asked, so they are not reached through the C ABI.
+# - fmu/controller/src/controller.rs, the read fast paths that fall back to a general path
+#   with the same bits: `plan_reals` -> 0, and its and `get_reals`' `time_only &=` -> `|=`
+#   (a batch with a tick output is then taken for time-only: `pending_reals` and
+#   `pending_samples` evaluate the tick for it, or give up to the path that does);
+#   `evaluated` -> false and `tick_reals`' guard `evaluated` -> false (`current` returns
+#   the evaluated tick without evaluating it again); `pending_samples` -> false, its match
+#   arms deleted, and its `!r.evaluated` -> `r.evaluated` (it is only called when the tick
+#   is not evaluated; `false` hands the batch to `pending_reals`, which reads the same
+#   sample).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -692,35 +692,90 @@ fn issue_15_a_relative_parameter_file_is_read_from_the_resources_folder() {
 }
 
 /// With a communication step of half the control period, the point between two ticks
-/// holds the last tick's outputs: no tick is evaluated there, whatever q is set to.
+/// holds the last tick's outputs, read one by one or as planned batches: no tick is
+/// evaluated there, whatever q is set to. A move from t = 0 makes X_d differ per tick.
 #[test]
 fn issue_15_between_ticks_the_outputs_are_held_and_no_tick_is_evaluated() {
     let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
-    let mut c = initialized(|_| {}).unwrap();
+    let program = "segment = [{ kind = \"move\", duration = 0.1, to = [0.01, 0.005, 0.01] }]";
+    let mut c = initialized(|c| c.set_string(Parameter::program.vr(), program).unwrap()).unwrap();
     let period = 1e-4;
-    let mut held = Vec::new();
-    let read = |c: &mut ControllerFmu| -> Vec<u64> {
-        vr::TAU
-            .iter()
-            .chain(&vr::X_D)
-            .map(|&r| c.get_real(r).unwrap().to_bits())
-            .collect()
-    };
-    for n in 0..40u32 {
+    let sample = [vr::X_D[0], vr::XDOT_D[1], vr::LAMBDA];
+    let tick = [vr::TAU[0], vr::TAU[2], vr::X_D[1]];
+    let mut held: Option<Vec<Vec<u64>>> = None;
+    for n in 0..200u32 {
         let t = f64::from(n) * period / 2.0;
-        let q = wobbling_q(n);
-        for (r, value) in vr::Q.iter().zip(q) {
+        let ticks = c.ticks_computed();
+        // The time-only outputs first, as a Gauss-Seidel master reads them, then q.
+        let mut outputs = vec![
+            read_planned(&mut c, &sample),
+            read_one_by_one(&mut c, &sample),
+        ];
+        for (r, value) in vr::Q.iter().zip(wobbling_q(n)) {
             c.set_real(*r, value).unwrap();
         }
-        let ticks = c.ticks_computed();
-        let outputs = read(&mut c);
+        outputs.push(read_planned(&mut c, &tick));
+        outputs.push(read_one_by_one(&mut c, &tick));
         if n % 2 == 1 {
             assert_eq!(c.ticks_computed(), ticks, "t = {t} s: a tick between ticks");
-            assert_eq!(outputs, held, "t = {t} s");
+            assert_eq!(Some(&outputs), held.as_ref(), "t = {t} s");
         } else {
             assert_eq!(c.ticks_computed(), ticks + 1, "t = {t} s: the tick due");
+            assert_ne!(Some(&outputs), held.as_ref(), "t = {t} s: a new tick");
         }
-        held = outputs;
+        held = Some(outputs);
         c.do_step(t, period / 2.0, &mut Log::new(&logger)).unwrap();
     }
+}
+
+/// A batch that mixes a parameter, a measured angle and outputs reads each as it is, by
+/// the general path and by its plan, before q is set (the tick pending) and after.
+#[test]
+fn issue_15_mixed_batches_read_each_value_as_it_is() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    // A move at once, so that X_d is not zero from the first tick on.
+    let program = "segment = [{ kind = \"move\", duration = 0.1, to = [0.01, 0.005, 0.01] }]";
+    let mut c = initialized(|c| {
+        c.set_real(Parameter::kp.vr(), 1500.0).unwrap();
+        c.set_string(Parameter::program.vr(), program).unwrap();
+    })
+    .unwrap();
+    let mixed = [Parameter::kp.vr(), vr::X_D[0], vr::Q[2], vr::TAU[1]];
+    for n in 0..50u32 {
+        let q = wobbling_q(n);
+        for set_q in [false, true] {
+            if set_q {
+                for (r, value) in vr::Q.iter().zip(q) {
+                    c.set_real(*r, value).unwrap();
+                }
+            }
+            let planned = read_planned(&mut c, &mixed);
+            let mut values = [0.0; 4];
+            c.get_reals(&mixed, &mut values).unwrap();
+            let general: Vec<u64> = values.iter().map(|v| v.to_bits()).collect();
+            let x_d = c.get_real(vr::X_D[0]).unwrap();
+            let tau = c.get_real(vr::TAU[1]).unwrap();
+            let q_2 = c.get_real(vr::Q[2]).unwrap();
+            let expected: Vec<u64> = [1500.0, x_d, q_2, tau]
+                .iter()
+                .map(|v| v.to_bits())
+                .collect();
+            assert_eq!(planned, expected, "step {n}, q set: {set_q}");
+            assert_eq!(general, expected, "step {n}, q set: {set_q}");
+            if set_q {
+                assert_eq!(q_2.to_bits(), q[2].to_bits());
+            }
+        }
+        c.do_step(f64::from(n) * 1e-4, 1e-4, &mut Log::new(&logger))
+            .unwrap();
+    }
+}
+
+/// The program duration bound is inclusive: a rest of exactly 3600 s is accepted.
+#[test]
+fn issue_15_a_program_of_exactly_the_maximum_duration_is_accepted() {
+    let program =
+        "name = \"hour\"\nstart = [0.0, 0.0, 0.0]\n[[segment]]\nkind = \"rest\"\nduration = 3600.0\n";
+    let c = initialized(|c| c.set_string(Parameter::program.vr(), program).unwrap());
+    assert!(c.is_ok(), "{:?}", c.err());
 }
