@@ -95,7 +95,11 @@
 #   the evaluated tick without evaluating it again); `pending_samples` -> false, its match
 #   arms deleted, and its `!r.evaluated` -> `r.evaluated` (it is only called when the tick
 #   is not evaluated; `false` hands the batch to `pending_reals`, which reads the same
-#   sample).
+#   sample); `get_planned_reals`' `plan == plan::SAMPLE` -> `!=` and `!evaluated` ->
+#   `evaluated` before `pending_samples` (it then gives up on any batch that is not the
+#   reference sample's, or on an evaluated tick, and the next path reads the same bits).
+# - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not
+#   run and the result is 1 whichever base it starts from.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -779,3 +779,32 @@ fn issue_15_a_program_of_exactly_the_maximum_duration_is_accepted() {
     let c = initialized(|c| c.set_string(Parameter::program.vr(), program).unwrap());
     assert!(c.is_ok(), "{:?}", c.err());
 }
+
+/// A parameter written through a planned batch (not the measured angles' plan) is set:
+/// the plan of such a batch is the general path's.
+#[test]
+fn issue_15_a_parameter_set_as_a_planned_batch_is_set() {
+    let mut c = ControllerFmu::new(&env()).unwrap();
+    let batch = [Parameter::kp.vr(), Parameter::kd.vr()];
+    let plan = ControllerFmu::plan_reals(&batch);
+    c.set_planned_reals(plan, &batch, &[1234.0, 56.0]).unwrap();
+    assert_eq!(c.get_real(Parameter::kp.vr()).unwrap(), 1234.0);
+    assert_eq!(c.get_real(Parameter::kd.vr()).unwrap(), 56.0);
+}
+
+/// The segment output counts from 1, and follows the program: a 1 ms rest, then a move.
+#[test]
+fn issue_15_the_segment_output_counts_the_segments_from_one() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let program = "segment = [{ kind = \"rest\", duration = 0.001 }, \
+                   { kind = \"move\", duration = 0.1, to = [0.01, 0.005, 0.01] }]";
+    let mut c = initialized(|c| c.set_string(Parameter::program.vr(), program).unwrap()).unwrap();
+    let mut seen = Vec::new();
+    for n in 0..20u32 {
+        seen.push(c.get_integer(vr::SEGMENT).unwrap());
+        c.do_step(f64::from(n) * 1e-4, 1e-4, &mut Log::new(&logger))
+            .unwrap();
+    }
+    assert_eq!(seen[..10], [1; 10]);
+    assert_eq!(seen[11..], [2; 9]);
+}
