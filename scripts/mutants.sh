@@ -98,6 +98,18 @@
 #   sample); `get_planned_reals`' `plan == plan::SAMPLE` -> `!=` and `!evaluated` ->
 #   `evaluated` before `pending_samples` (it then gives up on any batch that is not the
 #   reference sample's, or on an evaluated tick, and the next path reads the same bits).
+# - fmu/controller/src/controller.rs, `get_boolean`'s guard `r == vr::FAULT` -> true: the
+#   glue refuses every reference that is not a Boolean of the table before the model is
+#   asked, and FAULT is the only Boolean that is not a parameter.
+# - fmu/controller/src/controller.rs, do_step's `!self.evaluated()` -> `self.evaluated()`:
+#   the tick due at the point is then run by the step's own loop with the same q, instead
+#   of by `current()` first; the same ticks, values and count (a fault's warning may name
+#   the tick's time instead of the communication point, the same instant).
+# Not killed (not equivalent, too slow to test): do_step's tick bound `end > first + MAX`
+# -> `>=`. It differs only for a step of exactly MAX_TICKS_PER_STEP (1e7) ticks, which a
+# test would have to run (about a minute).
+# - core/trajectory/src/shape.rs, `powi`: `while e > 0` -> `>=` loops forever: a timeout,
+#   not a pass.
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not
 #   run and the result is 1 whichever base it starts from.
 set -euo pipefail

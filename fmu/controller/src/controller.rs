@@ -724,17 +724,6 @@ impl FmiModel for ControllerFmu {
         Ok(())
     }
 
-    fn enter_initialization(
-        &mut self,
-        e: &Experiment,
-        _log: &mut Log<'_>,
-    ) -> Result<(), ModelFailure> {
-        self.start_time = e.start_time;
-        self.time = e.start_time;
-        self.running = None;
-        Ok(())
-    }
-
     fn exit_initialization(
         &mut self,
         e: &Experiment,

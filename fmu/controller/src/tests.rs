@@ -621,8 +621,7 @@ fn issue_15_too_many_ticks_names_the_count_the_step_holds() {
 #[test]
 fn issue_15_a_zero_blend_time_is_refused_with_the_parameters_name() {
     let e = initialized(|c| c.set_real(Parameter::blend_time.vr(), 0.0).unwrap())
-        .err()
-        .expect("blend_time = 0 accepted");
+        .expect_err("blend_time = 0 accepted");
     assert!(
         e.contains("blend_time: expected a finite time > 0 s but was 0.0 s"),
         "{e}"
@@ -640,8 +639,7 @@ fn issue_15_a_zero_blend_time_is_refused_with_the_parameters_name() {
 #[test]
 fn issue_15_feasibility_is_checked_against_the_configured_torque_limit() {
     let e = initialized(|c| c.set_real(Parameter::torque_limit.vr(), 1.0).unwrap())
-        .err()
-        .expect("the reference experiment accepted with a 1 N m torque limit");
+        .expect_err("the reference experiment accepted with a 1 N m torque limit");
     assert!(e.contains("infeasible"), "{e}");
     assert!(initialized(|_| {}).is_ok());
 }
@@ -807,4 +805,40 @@ fn issue_15_the_segment_output_counts_the_segments_from_one() {
     }
     assert_eq!(seen[..10], [1; 10]);
     assert_eq!(seen[11..], [2; 9]);
+}
+
+/// A communication step of ten control periods runs ten ticks, the inputs held.
+#[test]
+fn issue_15_a_step_of_several_periods_runs_each_tick_in_it() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let mut c = initialized(|_| {}).unwrap();
+    for n in 0..5u32 {
+        let before = c.ticks_computed();
+        c.get_real(vr::TAU[0]).unwrap();
+        c.do_step(f64::from(n) * 1e-3, 1e-3, &mut Log::new(&logger))
+            .unwrap();
+        assert_eq!(c.ticks_computed() - before, 10, "step {n}");
+    }
+}
+
+/// The bound on the ticks of one step counts from the next tick, not from zero: after
+/// three ticks, a step of 2e7 ticks is still refused before it runs any of them.
+#[test]
+fn issue_15_the_tick_bound_counts_from_the_next_tick() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let mut c = initialized(|c| c.set_real(Parameter::period.vr(), 1e-6).unwrap()).unwrap();
+    for n in 0..3u32 {
+        c.do_step(f64::from(n) * 1e-6, 1e-6, &mut Log::new(&logger))
+            .unwrap();
+    }
+    // The tick of this point, evaluated by the read as a master's read of tau does.
+    c.get_real(vr::TAU[0]).unwrap();
+    let ticks = c.ticks_computed();
+    let e = c.do_step(3e-6, 20.0, &mut Log::new(&logger)).unwrap_err();
+    assert!(
+        e.message().contains("at most 10000000 ticks"),
+        "{}",
+        e.message()
+    );
+    assert_eq!(c.ticks_computed(), ticks);
 }
