@@ -42,4 +42,14 @@ mod tests {
         assert!(q.ends_with("(10000000 bytes)"), "{q}");
         assert_eq!(quoted("a.toml"), "\"a.toml\"");
     }
+
+    /// The cut falls on the last character boundary at or before MAX_QUOTED bytes: with
+    /// a one-byte character first, every two-byte one ends at an odd offset.
+    #[test]
+    fn issue_15_a_long_text_is_cut_at_a_character_boundary() {
+        let text = format!("a{}", "é".repeat(MAX_QUOTED));
+        let kept = format!("a{}", "é".repeat((MAX_QUOTED - 1) / 2));
+        let expected = format!("{kept:?}... ({} bytes)", text.len());
+        assert_eq!(quoted(&text), expected);
+    }
 }

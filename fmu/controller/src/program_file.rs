@@ -55,6 +55,20 @@ pub fn load(file: &str, resources: Option<&Path>, timing: Timing) -> Result<Prog
 mod tests {
     use super::*;
 
+    /// A path of exactly MAX_PATH_BYTES is looked for (and not found here); one byte more
+    /// is refused for its length.
+    #[test]
+    fn issue_15_the_path_length_bound_is_inclusive() {
+        let timing = Timing::Classical;
+        let at = load(&"a".repeat(MAX_PATH_BYTES), None, timing).unwrap_err();
+        assert!(!at.contains("expected a path of at most"), "{at}");
+        let over = load(&"a".repeat(MAX_PATH_BYTES + 1), None, timing).unwrap_err();
+        assert!(
+            over.contains("expected a path of at most 4096 bytes but was 4097"),
+            "{over}"
+        );
+    }
+
     #[test]
     fn a_relative_path_is_tried_in_the_working_directory_then_in_the_resources() {
         let res = Path::new("/fmu/resources");

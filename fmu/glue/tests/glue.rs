@@ -459,6 +459,30 @@ fn issue_15_free_instance_frees_the_fmu_states_still_held() {
     );
 }
 
+/// A model's event reaches the importer's logger in category logEvents, when that
+/// category is on, and the call's status stays OK.
+#[test]
+fn issue_15_a_model_event_is_logged_in_log_events() {
+    let m = Messages::default();
+    let f = Fmu::new(&m);
+    let events = cstr("logEvents");
+    let label = cstr("event");
+    let (vr, p) = (VR_LABEL, ptr(&label));
+    // SAFETY: one-element arrays of valid strings.
+    unsafe {
+        let cats = [ptr(&events)];
+        assert_eq!(entry::set_debug_logging::<M>(f.c, 1, 1, cats.as_ptr()), OK);
+        assert_eq!(entry::set_string::<M>(f.c, &vr, 1, &p), OK);
+    }
+    f.init();
+    let logged = m
+        .lock()
+        .unwrap()
+        .iter()
+        .any(|x| x.0 == OK && x.1 == "logEvents" && x.2 == "label says event");
+    assert!(logged, "{:?}", m.lock().unwrap());
+}
+
 #[test]
 fn debug_logging_categories() {
     let m = Messages::default();

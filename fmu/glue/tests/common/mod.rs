@@ -277,6 +277,9 @@ impl Model for Integrator {
         if self.label == "warn" {
             log.warning("label says warn");
         }
+        if self.label == "event" && log.events_enabled() {
+            log.event("label says event");
+        }
         if self.label == "fail" {
             return Err(ModelFailure::error("label says fail"));
         }
