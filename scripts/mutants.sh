@@ -111,10 +111,6 @@
 # - fmu/controller/src/controller.rs, do_step's tick loop `<` -> `<=`: `end` is the cutoff,
 #   the tick periods minus TICK_TOLERANCE, so it is an integer (where the two differ) only
 #   for a step ending exactly TICK_TOLERANCE periods after a tick, which no grid gives.
-# Not killed yet (not equivalent): fmu/controller/src/controller.rs, do_step, the time of a
-#   fault inside a multi-tick step (`start_time + committed.time()` -> `-`, `*`): it only
-#   words the warning, which the model-level tests cannot capture (their logger has no
-#   callback); an ABI test with a recording logger and a fault mid-step would.
 # - core/trajectory/src/shape.rs, `powi`: `while e > 0` -> `>=` loops forever: a timeout,
 #   not a pass.
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not

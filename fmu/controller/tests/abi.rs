@@ -363,3 +363,28 @@ fn parameter_file_sets_the_controllers_model() {
         "{message}"
     );
 }
+
+/// A fault inside a step of many ticks is reported with the time of the tick that
+/// faulted: q held at home while a move starts at 1 ms, with a tight following-error
+/// limit, faults some ticks into a 50 ms step, not at its start.
+#[test]
+fn issue_15_a_fault_inside_a_long_step_names_the_tick_time() {
+    const MAX_JOINT_ERROR: u32 = 111;
+    let bin = Binary::load(&cdylib_path("dualv_controller_fmu")).unwrap();
+    let c = controller(&bin);
+    let program = "segment = [{ kind = \"rest\", duration = 0.001 }, \
+                   { kind = \"move\", duration = 0.1, to = [0.01, 0.005, 0.01] }]";
+    assert_eq!(c.set_string(&[PROGRAM], &[program]), OK);
+    assert_eq!(c.set_real(&[MAX_JOINT_ERROR], &[1e-3]), OK);
+    assert_eq!(init(&c), OK, "{}", c.last_message());
+    assert_eq!(c.get_real(&TAU).0, OK);
+    assert_eq!(c.step(0.0, 0.05), WARNING, "{}", c.last_message());
+    let message = c.last_message();
+    let t: f64 = message
+        .split("controller faulted at t = ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no fault time in {message}"));
+    assert!(t > 0.001 && t < 0.05, "{message}");
+}
