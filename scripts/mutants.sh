@@ -111,6 +111,11 @@
 # - fmu/controller/src/controller.rs, do_step's tick loop `<` -> `<=`: `end` is the cutoff,
 #   the tick periods minus TICK_TOLERANCE, so it is an integer (where the two differ) only
 #   for a step ending exactly TICK_TOLERANCE periods after a tick, which no grid gives.
+# - fmu/glue/src/model.rs, `Log::events_enabled` -> true: it only spares a model the
+#   formatting of an event nobody reads; the logger drops a disabled category itself.
+#   (-> false is killed by issue_15_a_model_event_is_logged_in_log_events.)
+# - fmu/glue/src/model.rs, the default `Model::plan_reals` -> 1: the plan is the model's
+#   own token, and the default get_planned_reals and set_planned_reals ignore it.
 # - core/trajectory/src/shape.rs, `powi`: `while e > 0` -> `>=` loops forever: a timeout,
 #   not a pass.
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not

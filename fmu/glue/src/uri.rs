@@ -15,6 +15,12 @@ pub enum UriError {
         /// The host.
         host: String,
     },
+    /// A `file:` URI whose path is empty or relative (RFC 8089 paths are absolute; a
+    /// relative one would be taken from the importer's working directory).
+    RelativePath {
+        /// The location given.
+        uri: String,
+    },
     /// A `%` not followed by two hex digits, or bytes that are not UTF-8 after decoding.
     BadEncoding {
         /// The location given.
@@ -32,6 +38,12 @@ impl core::fmt::Display for UriError {
                 f,
                 "expected a local file URI (no host or localhost) but the host was \"{host}\""
             ),
+            UriError::RelativePath { uri } => {
+                write!(
+                    f,
+                    "expected an absolute path after file: but \"{uri}\" has none"
+                )
+            }
             UriError::BadEncoding { uri } => {
                 write!(f, "malformed percent-encoding in \"{uri}\"")
             }
@@ -69,6 +81,11 @@ pub fn resource_path(uri: &str) -> Result<PathBuf, UriError> {
     } else {
         rest
     };
+    if !path.starts_with('/') {
+        return Err(UriError::RelativePath {
+            uri: uri.to_owned(),
+        });
+    }
     let decoded = percent_decode(path).map_err(|_| UriError::BadEncoding {
         uri: uri.to_owned(),
     })?;
@@ -143,5 +160,27 @@ mod tests {
             Err(UriError::BadEncoding { .. })
         ));
         assert!(resource_path("").is_err());
+    }
+
+    /// A file URI names an absolute path: `file:` alone or with a relative path is refused
+    /// as such (before, `file:` gave the root folder and `file:res` a path taken from the
+    /// importer's working directory).
+    #[test]
+    fn issue_15_a_file_uri_without_an_absolute_path_is_refused() {
+        for uri in ["file:", "file:resources", "FILE:a/b"] {
+            assert!(
+                matches!(resource_path(uri), Err(UriError::RelativePath { .. })),
+                "{uri}: {:?}",
+                resource_path(uri)
+            );
+        }
+        assert!(matches!(
+            resource_path("fil"),
+            Err(UriError::NotFileScheme { .. })
+        ));
+        assert_eq!(
+            resource_path("file://localhost").unwrap(),
+            PathBuf::from("/")
+        );
     }
 }
