@@ -9,7 +9,12 @@ use crate::{Error, Result};
 
 /// The platform folder under `binaries/` for the running host.
 pub fn platform_folder() -> &'static str {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
+    platform_folder_of(std::env::consts::OS, std::env::consts::ARCH)
+}
+
+/// The FMI 2.0 platform folder (standard, section 2.3) of Rust's `os` and `arch` names.
+fn platform_folder_of(os: &str, arch: &str) -> &'static str {
+    match (os, arch) {
         ("linux", "x86_64") => "linux64",
         ("linux", "x86") => "linux32",
         ("windows", "x86_64") => "win64",
@@ -185,6 +190,25 @@ pub(crate) use crate::text::percent_decode;
 
 #[cfg(test)]
 mod tests {
+    /// Each platform the standard names, from Rust's names for it (issue 15: only the
+    /// host's arm was ever taken).
+    #[test]
+    fn issue_15_platform_folders_follow_the_standard() {
+        let cases = [
+            (("linux", "x86_64"), "linux64"),
+            (("linux", "x86"), "linux32"),
+            (("windows", "x86_64"), "win64"),
+            (("windows", "x86"), "win32"),
+            (("macos", "aarch64"), "darwin64"),
+            (("macos", "x86_64"), "darwin64"),
+            (("freebsd", "x86_64"), "unsupported-platform"),
+            (("linux", "aarch64"), "unsupported-platform"),
+        ];
+        for ((os, arch), folder) in cases {
+            assert_eq!(super::platform_folder_of(os, arch), folder, "{os} {arch}");
+        }
+    }
+
     use super::*;
 
     #[test]

@@ -230,3 +230,11 @@ fn reference_program_round_trips() {
         ]
     );
 }
+
+/// A program that gives no start pose starts at the Dual-V's home, (0, 0, 0).
+#[test]
+fn issue_15_a_program_without_a_start_starts_at_home() {
+    let spec: dualv_trajectory::ProgramSpec =
+        serde_json::from_str(r#"{"segment": [{"kind": "rest", "duration": 0.5}]}"#).unwrap();
+    assert_eq!(spec.start, [0.0; 3]);
+}
