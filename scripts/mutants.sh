@@ -116,6 +116,10 @@
 #   (-> false is killed by issue_15_a_model_event_is_logged_in_log_events.)
 # - fmu/glue/src/model.rs, the default `Model::plan_reals` -> 1: the plan is the model's
 #   own token, and the default get_planned_reals and set_planned_reals ignore it.
+# - core/model/src/kinematics/mod.rs, `wrap_angle`: `angle > PI` with its `-` deleted turns
+#   the in-range shortcut off, and `remainder` then returns every in-range angle exactly
+#   (-pi included: it gives -pi, which the next line moves to +pi): the same values, one
+#   division more.
 # - core/trajectory/src/shape.rs, `powi`: `while e > 0` -> `>=` loops forever: a timeout,
 #   not a pass.
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not

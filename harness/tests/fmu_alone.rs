@@ -114,6 +114,35 @@ fn csv_has_a_time_column_and_one_column_per_variable() {
     assert_eq!(lines.len(), 4);
 }
 
+/// The missing-binary error lists the platforms the FMU does ship, sorted, and only
+/// folders (a stray file under binaries/ is no platform).
+#[test]
+fn issue_15_missing_binary_names_the_platforms_shipped() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = common::fmu_folder(
+        dir.path(),
+        "OtherPlatforms",
+        &common::lag_xml(),
+        None,
+        "LinearLag",
+    );
+    let binaries = folder.join("binaries");
+    for platform in ["win64", "darwin64"] {
+        std::fs::create_dir_all(binaries.join(platform)).unwrap();
+    }
+    std::fs::write(binaries.join("README.txt"), "not a platform").unwrap();
+    let mut expected = vec!["darwin64".to_string(), "win64".to_string()];
+    if binaries.join("linux64").is_dir() {
+        expected.push("linux64".into());
+    }
+    expected.sort();
+    let system = System::open(&folder, None).unwrap();
+    match simulate(&system, &options(1.0, 0.1)).unwrap_err() {
+        Error::MissingBinary { available, .. } => assert_eq!(available, expected),
+        other => panic!("expected a missing binary, got {other}"),
+    }
+}
+
 #[test]
 fn missing_binary_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();

@@ -37,3 +37,20 @@ pub fn wrap_angle(angle: f64) -> f64 {
     }
     a
 }
+
+#[cfg(test)]
+mod tests {
+    use super::wrap_angle;
+    use core::f64::consts::PI;
+
+    /// The range is (-pi, pi]: -pi itself wraps to +pi, +pi stays, and the values next to
+    /// them are left as they are.
+    #[test]
+    fn issue_15_wrap_angle_maps_minus_pi_to_pi() {
+        assert_eq!(wrap_angle(-PI), PI);
+        assert_eq!(wrap_angle(PI), PI);
+        let inside = -PI + 1e-12;
+        assert_eq!(wrap_angle(inside), inside);
+        assert_eq!(wrap_angle(3.0 * PI), PI);
+    }
+}
