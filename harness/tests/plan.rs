@@ -174,3 +174,16 @@ fn issue_13_each_read_batch_fills_one_range_of_slots() {
     }
     assert_eq!(next, plan.slots);
 }
+
+/// An input file's errors name the file's line, counted from 1 with blank lines included:
+/// a bad time, a time that goes back and a bad value, each on the line where it is.
+#[test]
+fn issue_15_input_file_errors_name_the_line() {
+    let line_of = |text: &str| match InputSignals::parse(text, Path::new("in.csv")) {
+        Err(dualv_harness::Error::InvalidValue { name, .. }) => name,
+        other => panic!("expected an invalid value, got {other:?}"),
+    };
+    assert_eq!(line_of("time,u\n0,1\n\nx,2\n"), "in.csv:4");
+    assert_eq!(line_of("time,u\n0,1\n\n1,2\n0.5,3\n"), "in.csv:5");
+    assert_eq!(line_of("time,u\n0,1\n1,oops\n"), "in.csv:3");
+}
