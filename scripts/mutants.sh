@@ -120,6 +120,14 @@
 #   the in-range shortcut off, and `remainder` then returns every in-range angle exactly
 #   (-pi included: it gives -pi, which the next line moves to +pi): the same values, one
 #   division more.
+# - harness/src/master.rs, the progress bar: `progress_bar` -> None and its `&&`, `>=`, and
+#   in `simulate` the redraw interval (`steps / 200`, `completed % tick == 0`): they decide
+#   whether and when a bar is drawn on the terminal, for people; no result depends on it.
+# Not killed yet (not equivalent): harness/src/master.rs, `short_step`'s `time > t &&
+#   instances.len() == 1` (`>=`, `||`: a lone FMU terminated exactly at t would record t
+#   twice; several FMUs would be read past t), and `finish`'s `messages_left_off +=`
+#   (needs more notable messages than an instance keeps). No test FMU terminates exactly at
+#   a communication point, or logs that many.
 # - core/trajectory/src/shape.rs, `powi`: `while e > 0` -> `>=` loops forever: a timeout,
 #   not a pass.
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not

@@ -161,6 +161,25 @@ impl Grid {
 mod tests {
     use super::*;
 
+    /// The experiment's times are checked each on its own: a non-finite start or stop,
+    /// a stop before the start (equal is a run of no step), and a step that is not > 0,
+    /// each with its own words.
+    #[test]
+    fn issue_15_each_bad_time_of_an_experiment_is_refused() {
+        let message = |start: f64, stop: f64, h: f64| match Grid::from_times(start, stop, h) {
+            Err(Error::InvalidExperiment { message }) => message,
+            other => panic!("({start}, {stop}, {h}): expected a refusal, got {other:?}"),
+        };
+        for (start, stop) in [(f64::NAN, 1.0), (0.0, f64::INFINITY), (1.0, 0.5)] {
+            assert!(message(start, stop, 0.1).contains("must be finite and not before"));
+        }
+        for h in [0.0, -0.1, f64::NAN] {
+            assert!(message(0.0, 1.0, h).contains("must be positive"), "{h}");
+        }
+        let empty = Grid::from_times(0.5, 0.5, 0.1).unwrap();
+        assert_eq!(empty.steps, 0);
+    }
+
     /// Issue 12, item 10: stop 0.5 with step 0.3 ends at 0.5 after a step of 0.2.
     #[test]
     fn issue_12_stop_time_off_the_grid_ends_with_a_shorter_step() {

@@ -86,6 +86,32 @@ fn discard_with_terminated_ends_the_run_at_the_last_good_point() {
     assert!((last - 0.5).abs() < 1e-12, "{last}");
 }
 
+/// The result counts the FMU's warnings and errors: the lag warns once when it reaches
+/// discard_at and terminates, with no error.
+#[test]
+fn issue_15_the_result_counts_the_warnings_and_errors_logged() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
+    system
+        .apply_settings(&[("discard_at".into(), "0.5".into())])
+        .unwrap();
+    let result = simulate(&system, &options(1.0, 0.1)).unwrap();
+    assert_eq!(
+        (result.warnings, result.errors),
+        (1, 0),
+        "{:?}",
+        result.messages
+    );
+    let clean = System::open(&common::lag_folder(dir.path()), None).unwrap();
+    let result = simulate(&clean, &options(1.0, 0.1)).unwrap();
+    assert_eq!(
+        (result.warnings, result.errors),
+        (0, 0),
+        "{:?}",
+        result.messages
+    );
+}
+
 #[test]
 fn csv_has_a_time_column_and_one_column_per_variable() {
     let dir = tempfile::tempdir().unwrap();
