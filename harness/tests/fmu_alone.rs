@@ -66,14 +66,19 @@ fn archive_and_folder_give_identical_results() {
     assert!(y.windows(2).all(|w| w[1] < w[0]));
 }
 
-#[test]
-fn discard_with_terminated_ends_the_run_at_the_last_good_point() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
+/// The lag with discard_at = 0.5 s: it warns, discards and terminates there.
+fn lag_discarding_at_half(dir: &std::path::Path) -> System {
+    let mut system = System::open(&common::lag_folder(dir), None).unwrap();
     system
         .apply_settings(&[("discard_at".into(), "0.5".into())])
         .unwrap();
-    let result = simulate(&system, &options(1.0, 0.1)).unwrap();
+    system
+}
+
+#[test]
+fn discard_with_terminated_ends_the_run_at_the_last_good_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let result = simulate(&lag_discarding_at_half(dir.path()), &options(1.0, 0.1)).unwrap();
     match &result.stop {
         StopReason::Terminated { component, time } => {
             assert_eq!(component, "LinearLag");
@@ -91,11 +96,7 @@ fn discard_with_terminated_ends_the_run_at_the_last_good_point() {
 #[test]
 fn issue_15_the_result_counts_the_warnings_and_errors_logged() {
     let dir = tempfile::tempdir().unwrap();
-    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
-    system
-        .apply_settings(&[("discard_at".into(), "0.5".into())])
-        .unwrap();
-    let result = simulate(&system, &options(1.0, 0.1)).unwrap();
+    let result = simulate(&lag_discarding_at_half(dir.path()), &options(1.0, 0.1)).unwrap();
     assert_eq!(
         (result.warnings, result.errors),
         (1, 0),
