@@ -133,11 +133,6 @@ impl Grid {
         }
     }
 
-    /// The time simulated up to communication point n [s].
-    pub fn elapsed(&self, n: u64) -> f64 {
-        self.time(n) - self.start_time
-    }
-
     /// Refuses a grid whose rows of `columns` values (time excluded) would exceed
     /// [`MAX_RECORDED_VALUES`].
     pub fn check_recording(&self, columns: usize) -> Result<()> {
@@ -220,6 +215,31 @@ mod tests {
         assert!(grid.check_recording(9).is_ok());
         let e = grid.check_recording(100_000).unwrap_err().to_string();
         assert!(e.contains("record fewer"), "{e}");
+    }
+
+    /// The grid's arithmetic at its edges: steps counted from a non-zero start, a stop a
+    /// fraction of the on-grid tolerance (1e-9 of a step) off the grid, a step below the
+    /// resolution of the times at 1.0 (where the ulp below is half the one above), and
+    /// the step and recording bounds, each inclusive.
+    #[test]
+    fn issue_15_grid_edges() {
+        let from_one = Grid::from_times(1.0, 2.0, 0.1).unwrap();
+        assert_eq!((from_one.steps, from_one.short_last_step), (10, false));
+        let near = Grid::from_times(0.0, 1.0 + 5e-10, 1e-4).unwrap();
+        assert_eq!((near.steps, near.short_last_step), (10_000, false));
+        let e = Grid::from_times(0.0, 1.0, 1e-16).unwrap_err().to_string();
+        assert!(e.contains("below the resolution"), "{e}");
+        let most = MAX_RECORDED_VALUES as f64;
+        assert_eq!(
+            Grid::from_times(0.0, most, 1.0).unwrap().steps,
+            MAX_RECORDED_VALUES
+        );
+        assert!(Grid::from_times(0.0, most + 1.0, 1.0).is_err());
+        // 2^14 rows of 2^14 values (time included) is the most recorded.
+        let grid = Grid::from_times(0.0, 16_383.0, 1.0).unwrap();
+        assert!(grid.check_recording(16_383).is_ok());
+        let e = grid.check_recording(16_384).unwrap_err().to_string();
+        assert!(e.contains("16384 rows of 16385 values"), "{e}");
     }
 
     /// Issue 12, item 13: a negative step is refused by what it is, not as a flag.
