@@ -128,6 +128,10 @@
 #   twice; several FMUs would be read past t), and `finish`'s `messages_left_off +=`
 #   (needs more notable messages than an instance keeps). No test FMU terminates exactly at
 #   a communication point, or logs that many.
+# Not killed yet (not equivalent): harness/src/result.rs, the String columns' bookkeeping
+#   in `text_column` and `write_csv` (`==` -> `!=` when counting String columns): the only
+#   String output of the test FMUs (Feedthrough's) holds one constant text, so rows mixed up
+#   read the same. It needs an FMU whose String output changes during the run.
 # - core/trajectory/src/shape.rs, `powi`: `while e > 0` -> `>=` loops forever: a timeout,
 #   not a pass.
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not

@@ -113,6 +113,23 @@ fn issue_15_the_result_counts_the_warnings_and_errors_logged() {
     );
 }
 
+/// A run that ended before its stop time is not completed; the real-time factor is the
+/// time simulated (from the start to the last point recorded) over the wall-clock time.
+#[test]
+fn issue_15_a_terminated_run_is_not_completed_and_its_speed_counts_what_ran() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = SimulationOptions {
+        start_time: Some(0.2),
+        ..options(1.0, 0.1)
+    };
+    let mut result = simulate(&lag_discarding_at_half(dir.path()), &o).unwrap();
+    assert!(!result.completed(), "{:?}", result.stop);
+    // From 0.2 s to 0.5 s (the run stopped there) in a wall time of 0.25 s.
+    result.wall_time = std::time::Duration::from_millis(250);
+    let factor = result.real_time_factor();
+    assert!((factor - 1.2).abs() < 1e-12, "{factor}");
+}
+
 #[test]
 fn csv_has_a_time_column_and_one_column_per_variable() {
     let dir = tempfile::tempdir().unwrap();
