@@ -447,3 +447,31 @@ fn issue_15_the_plan_starts_each_slot_with_its_sources_start_value_once() {
     expected.sort_by_key(|(s, _)| *s);
     assert_eq!(initial, expected);
 }
+
+/// An Enumeration set from the command line is read by its item's name or by its value,
+/// and anything else is refused with the items: Feedthrough copies its Enumeration input
+/// to its output, so the output shows the value set.
+#[test]
+fn issue_15_an_enumeration_is_set_by_item_name_or_value() {
+    let output_with = |text: &str| -> Result<f64, String> {
+        let mut system = System::open(&reference_dir().join("Feedthrough.fmu"), None).unwrap();
+        system
+            .apply_settings(&[("Enumeration_input".into(), text.into())])
+            .map_err(|e| e.to_string())?;
+        let o = SimulationOptions {
+            stop_time: Some(0.1),
+            step_size: Some(0.1),
+            ..SimulationOptions::default()
+        };
+        let result = simulate(&system, &o).unwrap();
+        Ok(result.column("Enumeration_output").unwrap()[0])
+    };
+    assert_eq!(output_with("Option 2"), Ok(2.0));
+    assert_eq!(output_with(" Option 1 "), Ok(1.0));
+    assert_eq!(output_with("2"), Ok(2.0));
+    let refused = output_with("3").unwrap_err();
+    assert!(
+        refused.contains("Option 1 (1)") && refused.contains("Option 2 (2)"),
+        "{refused}"
+    );
+}
