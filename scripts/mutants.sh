@@ -132,6 +132,13 @@
 #   in `text_column` and `write_csv` (`==` -> `!=` when counting String columns): the only
 #   String output of the test FMUs (Feedthrough's) holds one constant text, so rows mixed up
 #   read the same. It needs an FMU whose String output changes during the run.
+# Not killed yet (not equivalent), found by the runs of 12-24 when the session ended:
+# - harness/src/system.rs, `unit_conversion`: `ff / tf` and `(fo - to_) / tf` as `*` or `%`
+#   (the one converted connection tested ends in metres, tf = 1, where all three agree),
+#   and the guard `fe == te` -> true (no test connects units of different dimensions).
+# - core/model/src/data.rs, `Data::holds`: either `&&` -> `||` (the plant only ever asks
+#   with both pose and rate matching or both not).
+# - core/model/src/kinematics/singularity.rs, `worst_transmission` -> 1.0.
 # - core/trajectory/src/shape.rs, `powi`: `while e > 0` -> `>=` loops forever: a timeout,
 #   not a pass.
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not
