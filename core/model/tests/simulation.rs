@@ -153,3 +153,31 @@ fn issue_15_integrate_refuses_bad_durations_and_steps() {
     );
     assert_eq!(state, start());
 }
+
+/// Issue 15 (`Data::holds`' two `&&` -> `||` survived): the first RK4 stage is reused only
+/// when both the pose and the rate are the workspace's; a step from the workspace's pose at
+/// another rate, from another pose at its rate, or from a new workspace's zero state, is
+/// the same as with a fresh workspace.
+#[test]
+fn issue_15_the_first_stage_is_reused_only_for_the_same_pose_and_rate() {
+    let model = Model::dual_v();
+    let tau = Joints::new(3.0, -1.0, 2.0, 0.5);
+    let here = start();
+    let mut warm = Data::new();
+    warm.update(&model, &here.pose, &here.rate).unwrap();
+    let other_rate = PlantState {
+        pose: here.pose,
+        rate: Pose::new(-0.1, 0.4, 0.7),
+    };
+    let other_pose = PlantState {
+        pose: Pose::new(0.0, 0.01, -0.03),
+        rate: here.rate,
+    };
+    for state in [other_rate, other_pose] {
+        let mut reused = warm.clone();
+        let got = rk4_step(&model, &mut reused, &state, &tau, 1e-3).unwrap();
+        let want = rk4_step(&model, &mut Data::new(), &state, &tau, 1e-3).unwrap();
+        assert_eq!(got, want, "from {state:?}");
+    }
+    assert!(!Data::new().holds(&Pose::zeros(), &Pose::zeros()));
+}
