@@ -91,6 +91,66 @@ fn discard_with_terminated_ends_the_run_at_the_last_good_point() {
     assert!((last - 0.5).abs() < 1e-12, "{last}");
 }
 
+/// Issue 15 (`short_step`'s `time > t` -> `>=` survived): a lone FMU that terminates at the
+/// communication point itself (last successful time = t) has that point once, not twice.
+#[test]
+fn issue_15_a_lone_fmu_terminated_on_the_grid_records_its_last_point_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let result = simulate(&lag_discarding_at_half(dir.path()), &options(1.0, 0.1)).unwrap();
+    assert_eq!(result.rows(), 6, "{:?}", result.time());
+    assert!(
+        result.time().windows(2).all(|w| w[1] > w[0]),
+        "{:?}",
+        result.time()
+    );
+}
+
+/// A lone lag that ends the simulation inside a step (discard_at = 0.55 s on a 0.1 s grid)
+/// has its last point read and recorded where it stopped, as fmpy does (issue 12, item 11):
+/// y(0.55) of the step response x' = -x + u, u = 1, is 1 - exp(-0.55).
+#[test]
+fn issue_15_a_lone_fmu_terminated_inside_a_step_records_where_it_stopped() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
+    system
+        .apply_settings(&[
+            ("discard_at".into(), "0.55".into()),
+            ("u".into(), "1".into()),
+        ])
+        .unwrap();
+    let result = simulate(&system, &options(1.0, 0.1)).unwrap();
+    match &result.stop {
+        StopReason::Terminated { time, .. } => assert!((time - 0.55).abs() < 1e-12, "{time}"),
+        other => panic!("unexpected stop {other:?}"),
+    }
+    let time = result.time();
+    assert_eq!(time.len(), 7, "{time:?}");
+    assert!((time[6] - 0.55).abs() < 1e-12, "{time:?}");
+    let y = *result.column("y").unwrap().last().unwrap();
+    let exact = 1.0 - (-0.55f64).exp();
+    assert!((y - exact).abs() < 1e-12, "{y} vs {exact}");
+}
+
+/// Issue 15 (`finish`'s `messages_left_off +=` survived): a lag that warns at each of its 150
+/// steps has all 150 counted, the first 100 kept in the result, and 50 left off.
+#[test]
+fn issue_15_messages_past_what_an_instance_keeps_are_counted_as_left_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
+    system
+        .apply_settings(&[("warn_from".into(), "0".into())])
+        .unwrap();
+    let result = simulate(&system, &options(1.5, 0.01)).unwrap();
+    assert_eq!(result.warnings, 150);
+    assert_eq!(result.messages.len(), 100);
+    assert_eq!(result.messages_left_off, 50);
+    assert!(
+        result.messages[0].contains("past warn_from"),
+        "{}",
+        result.messages[0]
+    );
+}
+
 /// The result counts the FMU's warnings and errors: the lag warns once when it reaches
 /// discard_at and terminates, with no error.
 #[test]
