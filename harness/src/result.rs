@@ -241,3 +241,48 @@ impl SimulationResult {
 /// Shortest round-trip text of an f64; it lives with the description reader, which prints
 /// start values with it.
 pub use dualv_fmi2_description::format_real;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn column(name: &str, base_type: BaseType) -> Column {
+        Column {
+            name: name.into(),
+            base_type,
+            slot: 0,
+        }
+    }
+
+    /// Issue 15 (the String-column counts in `text_column` and `write_csv`, `==` -> `!=`,
+    /// survived: the test FMUs' one String output is constant): two String columns beside
+    /// a Real, with texts that change from row to row, read back by column and in the CSV.
+    #[test]
+    fn issue_15_string_columns_keep_their_rows_apart() {
+        let columns = [
+            column("x", BaseType::Real),
+            column("mode", BaseType::String),
+            column("label", BaseType::String),
+        ];
+        let mut result = SimulationResult::new(&columns, Grid::from_times(0.0, 2.0, 1.0).unwrap());
+        for (n, (mode, label)) in [("idle", "a"), ("run", "b"), ("stop", "c")]
+            .into_iter()
+            .enumerate()
+        {
+            result.push_row(n as f64, &[0], &[0.5 * n as f64]);
+            result.push_texts([mode.to_string(), label.to_string()].into_iter());
+        }
+        assert_eq!(result.text_column("mode").unwrap(), ["idle", "run", "stop"]);
+        assert_eq!(result.text_column("label").unwrap(), ["a", "b", "c"]);
+        assert_eq!(result.text_column("x"), None);
+
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.csv");
+        result.write_csv(&path).unwrap();
+        let csv = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            csv,
+            "\"time\",\"x\",\"mode\",\"label\"\n0,0,idle,a\n1,0.5,run,b\n2,1,stop,c\n"
+        );
+    }
+}

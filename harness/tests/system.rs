@@ -233,35 +233,80 @@ fn command_line_settings_override_the_ssd() {
     let _ = Path::new("");
 }
 
-/// The feedback loop with the lag's y in millimetres and the gain's u in metres: the
-/// connection converts (factor 0.001), which the master applies on its Set (issue 13: the
-/// Reals that need no conversion are moved straight from the slots, these must not be).
+/// Issue 15 (`short_step`'s `time > t && instances.len() == 1` with `||` survived): in a
+/// system, an FMU that ends the simulation inside a step (the lag at 0.555 s, in the step
+/// from 0.55 s of the 0.01 s grid) does not have its outputs read past t: the others stand
+/// at t, and a row holds one instant. The run ends on the last communication point.
 #[test]
-fn issue_13_a_converted_connection_is_scaled_at_every_point() {
-    let (dir, path) = setup("feedback");
-    let units = "<UnitDefinitions>\n    <Unit name=\"m\"><BaseUnit m=\"1\"/></Unit>\n    \
-                 <Unit name=\"mm\"><BaseUnit m=\"1\" factor=\"0.001\"/></Unit>";
+fn issue_15_an_fmu_terminated_inside_a_step_of_a_system_ends_it_on_the_grid() {
+    let (_dir, path) = setup("feedback");
+    let mut system = System::open(&path, None).unwrap();
+    system
+        .apply_settings(&[("lag.discard_at".into(), "0.555".into())])
+        .unwrap();
+    let result = simulate(&system, &SimulationOptions::default()).unwrap();
+    match &result.stop {
+        dualv_harness::StopReason::Terminated { component, time } => {
+            assert_eq!(component, "lag");
+            assert!((time - 0.555).abs() < 1e-12, "{time}");
+        }
+        other => panic!("unexpected stop {other:?}"),
+    }
+    let time = result.time();
+    assert_eq!(time.len(), 56, "{:?}", &time[50..]);
+    assert!(
+        (result.end_time() - 0.55).abs() < 1e-12,
+        "{}",
+        result.end_time()
+    );
+}
+
+/// The feedback system with the lag's y in unit `lag_y` and the gain's u in unit `gain_u`,
+/// both declared by `units` (the `<Unit>` elements), opened.
+fn feedback_with_units(
+    dir: &tempfile::TempDir,
+    path: &Path,
+    units: &str,
+    lag_y: &str,
+    gain_u: &str,
+) -> Result<System, Error> {
     let with_unit = |xml: String, variable: &str, unit: &str| {
-        let xml = xml.replacen("<UnitDefinitions>", units, 1);
+        let xml = xml.replacen("<UnitDefinitions>", &format!("<UnitDefinitions>{units}"), 1);
         let declared = format!("name=\"{variable}\" valueReference=");
         let at = xml.find(&declared).unwrap();
         let real = at + xml[at..].find("<Real").unwrap();
         format!("{}<Real unit=\"{unit}\"{}", &xml[..real], &xml[real + 5..])
     };
     let src = dir.path().join("units");
-    let lag = with_unit(common::lag_xml(), "y", "mm");
-    let gain = with_unit(common::gain_xml(), "u", "m");
+    let lag = with_unit(common::lag_xml(), "y", lag_y);
+    let gain = with_unit(common::gain_xml(), "u", gain_u);
     let lag = common::fmu_folder(&src, "LinearLag", &lag, Some("linear_lag"), "LinearLag");
     let gain = common::fmu_folder(&src, "LinearGain", &gain, Some("linear_gain"), "LinearGain");
     common::zip_folder(&lag, &dir.path().join("LinearLag.fmu"));
     common::zip_folder(&gain, &dir.path().join("LinearGain.fmu"));
-    let system = System::open(&path, None).unwrap();
-    let into_gain = system
+    System::open(path, None)
+}
+
+/// The connection into the gain (its u), of a system opened by `feedback_with_units`.
+fn into_gain(system: &System) -> (f64, f64) {
+    let c = system
         .connections
         .iter()
         .find(|c| c.to.component == 0)
         .unwrap();
-    assert_eq!((into_gain.factor, into_gain.offset), (0.001, 0.0));
+    (c.factor, c.offset)
+}
+
+/// The feedback loop with the lag's y in millimetres and the gain's u in metres: the
+/// connection converts (factor 0.001), which the master applies on its Set (issue 13: the
+/// Reals that need no conversion are moved straight from the slots, these must not be).
+#[test]
+fn issue_13_a_converted_connection_is_scaled_at_every_point() {
+    let (dir, path) = setup("feedback");
+    let units = "\n    <Unit name=\"m\"><BaseUnit m=\"1\"/></Unit>\n    \
+                 <Unit name=\"mm\"><BaseUnit m=\"1\" factor=\"0.001\"/></Unit>";
+    let system = feedback_with_units(&dir, &path, units, "mm", "m").unwrap();
+    assert_eq!(into_gain(&system), (0.001, 0.0));
 
     let result = simulate(&system, &SimulationOptions::default()).unwrap();
     assert!(result.completed());
@@ -275,6 +320,40 @@ fn issue_13_a_converted_connection_is_scaled_at_every_point() {
         assert_near(n, g[n], -0.001 * x[n], 1e-16);
         expected = e * expected + (1.0 - e) * (-0.001 * expected);
     }
+}
+
+/// Issue 15 (`unit_conversion`'s `ff / tf` and `(fo - to) / tf` as `*` or `%` survived, as
+/// the one tested target unit had factor 1): degrees Celsius into degrees Fahrenheit, both
+/// declared on kelvin with a factor and an offset, is F = 1.8 C + 32.
+#[test]
+fn issue_15_a_conversion_between_two_offset_units_is_the_textbook_one() {
+    let (dir, path) = setup("feedback");
+    let units = "\n    <Unit name=\"degC\"><BaseUnit K=\"1\" offset=\"273.15\"/></Unit>\n    \
+                 <Unit name=\"degF\"><BaseUnit K=\"1\" factor=\"0.5555555555555556\" \
+                 offset=\"255.3722222222222\"/></Unit>";
+    let system = feedback_with_units(&dir, &path, units, "degC", "degF").unwrap();
+    let (factor, offset) = into_gain(&system);
+    assert!((factor - 1.8).abs() < 1e-12, "factor {factor}");
+    assert!((offset - 32.0).abs() < 1e-9, "offset {offset}");
+}
+
+/// Issue 15 (`unit_conversion`'s guard on the base units -> true survived): a length cannot
+/// feed a mass, and the error names both units.
+#[test]
+fn issue_15_units_of_different_dimensions_are_refused() {
+    let (dir, path) = setup("feedback");
+    let units = "\n    <Unit name=\"m\"><BaseUnit m=\"1\"/></Unit>\n    \
+                 <Unit name=\"kg\"><BaseUnit kg=\"1\"/></Unit>";
+    let message = match feedback_with_units(&dir, &path, units, "m", "kg") {
+        Err(e) => e.to_string(),
+        Ok(system) => panic!("m into s accepted: {:?}", into_gain(&system)),
+    };
+    assert!(
+        message.contains("unit mismatch")
+            && message.contains("\"m\"")
+            && message.contains("\"kg\""),
+        "{message}"
+    );
 }
 
 /// `actual` within `tolerance` of `expected` at communication point `n`.
