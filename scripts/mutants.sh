@@ -123,22 +123,7 @@
 # - harness/src/master.rs, the progress bar: `progress_bar` -> None and its `&&`, `>=`, and
 #   in `simulate` the redraw interval (`steps / 200`, `completed % tick == 0`): they decide
 #   whether and when a bar is drawn on the terminal, for people; no result depends on it.
-# Not killed yet (not equivalent): harness/src/master.rs, `short_step`'s `time > t &&
-#   instances.len() == 1` (`>=`, `||`: a lone FMU terminated exactly at t would record t
-#   twice; several FMUs would be read past t), and `finish`'s `messages_left_off +=`
-#   (needs more notable messages than an instance keeps). No test FMU terminates exactly at
-#   a communication point, or logs that many.
-# Not killed yet (not equivalent): harness/src/result.rs, the String columns' bookkeeping
-#   in `text_column` and `write_csv` (`==` -> `!=` when counting String columns): the only
-#   String output of the test FMUs (Feedthrough's) holds one constant text, so rows mixed up
-#   read the same. It needs an FMU whose String output changes during the run.
-# Not killed yet (not equivalent), found by the runs of 12-24 when the session ended:
-# - harness/src/system.rs, `unit_conversion`: `ff / tf` and `(fo - to_) / tf` as `*` or `%`
-#   (the one converted connection tested ends in metres, tf = 1, where all three agree),
-#   and the guard `fe == te` -> true (no test connects units of different dimensions).
-# - core/model/src/data.rs, `Data::holds`: either `&&` -> `||` (the plant only ever asks
-#   with both pose and rate matching or both not).
-# - core/model/src/kinematics/singularity.rs, `worst_transmission` -> 1.0.
+# Timeouts and equivalents found by the runs of 12-24:
 # - core/trajectory/src/shape.rs, `powi`: `while e > 0` -> `>=` loops forever: a timeout,
 #   not a pass.
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not
