@@ -139,3 +139,88 @@ fn update_motion_matches_update_but_for_the_angles() {
         );
     }
 }
+
+/// RMS over the chains of |P_i(X) - B_i(q_i)| - L2_i, the coupler-length errors at pose `x`
+/// for the crank angles `q`, from the model's points (independently of the solver).
+fn coupler_length_rms(model: &Model, q: &Joints, x: &Pose) -> f64 {
+    let (s, c) = x[2].sin_cos();
+    let sum: f64 = model
+        .chains
+        .iter()
+        .zip(q.iter())
+        .map(|(chain, &qi)| {
+            let [ax, ay] = chain.attachment;
+            let tip = [x[0] + c * ax - s * ay, x[1] + s * ax + c * ay];
+            let elbow = [
+                chain.base[0] + chain.crank.length * qi.cos(),
+                chain.base[1] + chain.crank.length * qi.sin(),
+            ];
+            let error = (tip[0] - elbow[0]).hypot(tip[1] - elbow[1]) - chain.coupler.length;
+            error * error
+        })
+        .sum();
+    (sum / 4.0).sqrt()
+}
+
+/// Issue 15 (the residual's `/ NUM_CHAINS` as `*` or `%`, and the linearised residual's
+/// `g - J step` as `+`, survived): the reported residual is the RMS coupler-length error at
+/// the returned pose, recomputed here, on inconsistent encoders (a least-squares residual
+/// of ~1e-4 m) and on consistent ones (zero, to rounding).
+#[test]
+fn issue_15_the_residual_is_the_rms_coupler_length_error_at_the_pose() {
+    let model = Model::dual_v();
+    let loose = FkOptions {
+        residual_limit: 1e-2,
+        ..FkOptions::default()
+    };
+    for x in [Pose::new(0.01, 0.02, 0.05), Pose::new(-0.03, 0.01, -0.12)] {
+        let mut q = inverse_kinematics(&model, &x).unwrap();
+        let consistent = forward_kinematics(&model, &q, &Pose::zeros(), &loose).unwrap();
+        let at_pose = coupler_length_rms(&model, &q, &consistent.pose);
+        assert!(
+            consistent.residual < 1e-15 && at_pose < 1e-15,
+            "consistent: {} reported, {at_pose} at the pose",
+            consistent.residual
+        );
+        q[1] -= 0.004;
+        let fk = forward_kinematics(&model, &q, &Pose::zeros(), &loose).unwrap();
+        let expected = coupler_length_rms(&model, &q, &fk.pose);
+        assert!(expected > 1e-5, "{expected}");
+        assert!(
+            ((fk.residual - expected) / expected).abs() < 1e-6,
+            "{} reported, {expected} recomputed",
+            fk.residual
+        );
+    }
+}
+
+/// Issue 15 (`residual > limit` -> `>=` survived): the limit is the largest residual
+/// accepted. A reading whose residual is exactly the limit passes; a limit one ulp lower
+/// refuses it.
+#[test]
+fn issue_15_a_residual_equal_to_the_limit_is_accepted() {
+    let model = Model::dual_v();
+    let mut q = inverse_kinematics(&model, &Pose::new(0.02, -0.01, 0.08)).unwrap();
+    q[3] += 0.002;
+    let loose = FkOptions {
+        residual_limit: 1e-2,
+        ..FkOptions::default()
+    };
+    let residual = forward_kinematics(&model, &q, &Pose::zeros(), &loose)
+        .unwrap()
+        .residual;
+    let at_limit = FkOptions {
+        residual_limit: residual,
+        ..loose
+    };
+    let fk = forward_kinematics(&model, &q, &Pose::zeros(), &at_limit).unwrap();
+    assert_eq!(fk.residual, residual);
+    let below = FkOptions {
+        residual_limit: f64::from_bits(residual.to_bits() - 1),
+        ..loose
+    };
+    assert!(matches!(
+        forward_kinematics(&model, &q, &Pose::zeros(), &below),
+        Err(Error::InconsistentMeasurement { .. })
+    ));
+}
