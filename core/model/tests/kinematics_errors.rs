@@ -224,3 +224,41 @@ fn issue_15_a_residual_equal_to_the_limit_is_accepted() {
         Err(Error::InconsistentMeasurement { .. })
     ));
 }
+
+/// Issue 15 (`transmission.abs() < SERIAL_SINGULARITY` -> `==` survived: no test reached a
+/// serial singularity in FK): encoders that put chain 1 fully stretched (crank and coupler
+/// in line) describe a real assembly, which FK solves and must refuse, naming the chain.
+#[test]
+fn issue_15_a_stretched_chain_is_refused_as_a_serial_singularity() {
+    let model = Model::dual_v();
+    let chain = &model.chains[0];
+    let reach = chain.crank.length + chain.coupler.length;
+    // Move the plate from home along base -> tip of chain 1 until the tip is at full reach.
+    let home = model.home_pose();
+    let tip = [home[0] + chain.attachment[0], home[1] + chain.attachment[1]];
+    let d = [tip[0] - chain.base[0], tip[1] - chain.base[1]];
+    let distance = d[0].hypot(d[1]);
+    let e = [d[0] / distance, d[1] / distance];
+    let x = Pose::new(
+        home[0] + (reach - distance) * e[0],
+        home[1] + (reach - distance) * e[1],
+        0.0,
+    );
+    // The other chains' angles from IK (on a model whose chain 1 reaches a little further,
+    // which changes nothing for them); chain 1's crank points along the stretched chain.
+    let mut longer = model.clone();
+    longer.chains[0].coupler.length *= 1.0 + 1e-6;
+    let mut q = inverse_kinematics(&longer, &x).unwrap();
+    q[0] = e[1].atan2(e[0]);
+    let err = forward_kinematics(&model, &q, &x, &FkOptions::default()).unwrap_err();
+    match err {
+        Error::SerialSingularity {
+            chain,
+            transmission,
+        } => {
+            assert_eq!(chain, 0);
+            assert!(transmission < 1e-6, "{transmission}");
+        }
+        other => panic!("expected SerialSingularity, got {other:?}"),
+    }
+}
