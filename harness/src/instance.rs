@@ -1241,6 +1241,7 @@ mod tests {
     use super::{
         Feedthrough, LogRecord, LogState, Positions, Space, Status, MAX_DENSE_VR, NOTABLE_MESSAGES,
     };
+    use crate::model_description::ModelDescription;
 
     /// Issue 12, item 12: what the summary lists and the exit status counts. Warnings and
     /// errors are counted apart, Discard is listed but is no error, OK messages are
@@ -1305,6 +1306,44 @@ mod tests {
             }
         }
         assert_eq!(Positions::new(Vec::new()).find(Space::Real, 0), None);
+    }
+
+    /// Issue 15 (`1 << (i % 64)` -> `1 << (i / 64)` in the masks survived: the tests built
+    /// their tables by hand): the masks read from a model description mark the inputs each
+    /// output declares, here the second and third of three, not the first.
+    #[test]
+    fn issue_15_the_masks_from_a_model_description_mark_the_declared_inputs() {
+        let variable = |name: &str, vr: u32, causality: &str| {
+            format!(
+                "<ScalarVariable name=\"{name}\" valueReference=\"{vr}\" causality=\"{causality}\" \
+                 variability=\"continuous\"{}><Real{}/></ScalarVariable>",
+                if causality == "output" { " initial=\"calculated\"" } else { "" },
+                if causality == "input" { " start=\"0\"" } else { "" },
+            )
+        };
+        let xml = format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+             <fmiModelDescription fmiVersion=\"2.0\" modelName=\"M\" guid=\"{{1}}\">\
+             <CoSimulation modelIdentifier=\"M\"/><ModelVariables>{}{}{}{}{}</ModelVariables>\
+             <ModelStructure><Outputs><Unknown index=\"4\" dependencies=\"2 3\"/>\
+             <Unknown index=\"5\" dependencies=\"3\"/></Outputs>\
+             <InitialUnknowns><Unknown index=\"4\"/><Unknown index=\"5\"/></InitialUnknowns>\
+             </ModelStructure></fmiModelDescription>",
+            variable("u1", 1, "input"),
+            variable("u2", 2, "input"),
+            variable("u3", 3, "input"),
+            variable("y10", 10, "output"),
+            variable("y11", 11, "output"),
+        );
+        let md = ModelDescription::parse(&xml, std::path::Path::new("M.xml")).unwrap();
+        let allowed_after = |set: &[u32]| {
+            let mut f = Feedthrough::from_model_description(&md);
+            f.note_set(Space::Real, set);
+            [10, 11].map(|r| f.allows(Space::Real, r))
+        };
+        assert_eq!(allowed_after(&[1]), [false, false]);
+        assert_eq!(allowed_after(&[2]), [true, false]);
+        assert_eq!(allowed_after(&[3]), [true, true]);
     }
 
     /// Inputs Real 1, 2, 3 and Integer 1; outputs Real 10 (depends on Real 1), 11 (on
