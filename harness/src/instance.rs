@@ -1346,6 +1346,32 @@ mod tests {
         assert_eq!(allowed_after(&[3]), [true, true]);
     }
 
+    /// Issue 15 (`note_prepared`'s guard, `!=` -> `==` and `||` -> `&&`, survived: every
+    /// foreign table in the tests had the same inputs): references prepared with another
+    /// instance's table, whose inputs lie at other positions, are noted as `note_set`
+    /// notes them, by reference, not by the other table's bits.
+    #[test]
+    fn issue_15_references_prepared_with_another_table_are_noted_by_reference() {
+        let mut foreign = table(9);
+        foreign.inputs = Positions::new(vec![
+            (Space::Real, 0),
+            (Space::Real, 1),
+            (Space::Real, 2),
+            (Space::Real, 3),
+        ]);
+        for refs in [&[1][..], &[2, 3], &[0]] {
+            let (mut checked, mut prepared) = (table(7), table(7));
+            checked.note_set(Space::Real, refs);
+            prepared.note_prepared(&foreign.prepare(Space::Real, refs));
+            assert_eq!(checked.set_inputs, prepared.set_inputs, "{refs:?}");
+            assert_eq!(
+                (checked.set_other, checked.any_set),
+                (prepared.set_other, prepared.any_set),
+                "{refs:?}"
+            );
+        }
+    }
+
     /// Inputs Real 1, 2, 3 and Integer 1; outputs Real 10 (depends on Real 1), 11 (on
     /// Real 2 and Integer 1) and 12 (on none).
     fn table(id: u64) -> Feedthrough {
