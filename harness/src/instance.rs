@@ -1372,6 +1372,89 @@ mod tests {
         }
     }
 
+    /// 70 Real inputs (references 0 to 69, two words of bits); outputs Real 100 (depends on
+    /// input 3), 101 (on 66), 102 (on both) and 103 (on none).
+    fn wide_table(id: u64) -> Feedthrough {
+        let outputs = [100, 101, 102, 103].map(|r| (Space::Real, r));
+        Feedthrough {
+            inputs: Positions::new((0..70).map(|r| (Space::Real, r)).collect()),
+            outputs: outputs
+                .iter()
+                .map(|&(s, r)| (s, r, format!("y{r}")))
+                .collect(),
+            masks: vec![1 << 3, 0, 0, 1 << 2, 1 << 3, 1 << 2, 0, 0],
+            words: 2,
+            output_positions: Positions::new(outputs.to_vec()),
+            set_inputs: vec![0, 0],
+            set_other: false,
+            any_set: false,
+            approved: Vec::new(),
+            id,
+        }
+    }
+
+    /// Issue 15 (the general arm of `allows_prepared`, for more than 64 inputs, survived
+    /// all its mutants: every table had one word): with inputs on both sides of bit 64,
+    /// prepared references are allowed exactly when the per-reference check allows them.
+    #[test]
+    fn issue_15_prepared_references_follow_the_rule_past_64_inputs() {
+        let sets: [&[u32]; 3] = [&[3], &[66], &[10]];
+        let gets: [&[u32]; 6] = [&[100], &[101], &[102], &[103], &[100, 101], &[100, 102]];
+        for subset in 1..1u32 << sets.len() {
+            let mut table = wide_table(5);
+            for (i, refs) in sets.iter().enumerate() {
+                if subset & 1 << i != 0 {
+                    let p = table.prepare(Space::Real, refs);
+                    table.note_prepared(&p);
+                }
+            }
+            for refs in gets {
+                let allowed = refs.iter().all(|r| table.allows(Space::Real, *r));
+                let fast = table.allows_prepared(&table.prepare(Space::Real, refs));
+                assert_eq!(fast, allowed, "{refs:?} after {subset:b}");
+            }
+        }
+        // And by hand: after input 66 alone, 101 and 102 may be read, 100 and 103 not.
+        let mut table = wide_table(5);
+        table.note_set(Space::Real, &[66]);
+        let allowed = [100, 101, 102, 103].map(|r| table.allows(Space::Real, r));
+        assert_eq!(allowed, [false, true, true, false]);
+    }
+
+    /// Issue 15 (`allows_prepared`'s arm for a table without inputs survived): after a Set
+    /// that noted no input, the fast path of a table without inputs allows nothing, as the
+    /// per-reference check does not.
+    #[test]
+    fn issue_15_a_table_without_inputs_allows_no_prepared_read_after_a_set() {
+        let mut table = Feedthrough {
+            id: 6,
+            ..Feedthrough::default()
+        };
+        table.note_set(Space::Real, &[]);
+        assert!(table.any_set && !table.set_other);
+        assert!(!table.allows(Space::Real, 1));
+        assert!(!table.allows_prepared(&table.prepare(Space::Real, &[1])));
+    }
+
+    /// Issue 15 (`approved`'s `!` deleted and its `a.refs == refs` -> `!=` survived): a
+    /// batch approved after some inputs were set is approved again only for the same
+    /// references after the same inputs, never once a non-input was set too.
+    #[test]
+    fn issue_15_an_approval_holds_for_the_same_batch_after_the_same_inputs_only() {
+        let mut table = table(7);
+        table.note_set(Space::Real, &[1]);
+        table.approve(Space::Real, &[10]);
+        assert!(table.approved(Space::Real, &[10]));
+        assert!(!table.approved(Space::Real, &[11]), "another batch");
+        assert!(!table.approved(Space::Integer, &[10]), "another type");
+        table.note_set(Space::Real, &[5]);
+        assert!(table.set_other);
+        assert!(
+            !table.approved(Space::Real, &[10]),
+            "after a non-input was set"
+        );
+    }
+
     /// Inputs Real 1, 2, 3 and Integer 1; outputs Real 10 (depends on Real 1), 11 (on
     /// Real 2 and Integer 1) and 12 (on none).
     fn table(id: u64) -> Feedthrough {
