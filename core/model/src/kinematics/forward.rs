@@ -196,3 +196,25 @@ fn step_length(step: &Pose, ell: f64) -> f64 {
         libm::hypot(libm::hypot(a, b), c)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::step_length;
+    use crate::types::Pose;
+
+    /// Issue 15 (`step_length`'s sum and range guard survived: FK converges the same with a
+    /// slightly wrong length): |(dx, dy, ell dtheta)| on Pythagorean quadruples, in the
+    /// plain range and where a square would underflow or overflow.
+    #[test]
+    fn issue_15_step_length_is_the_scaled_euclidean_norm_at_any_scale() {
+        let ell = 0.25;
+        for scale in [1e-3, 1e-200, 1e200] {
+            let step = Pose::new(6.0 * scale, 3.0 * scale, 2.0 * scale / ell);
+            let length = step_length(&step, ell);
+            assert!(
+                ((length - 7.0 * scale) / (7.0 * scale)).abs() < 1e-15,
+                "{length} for {step:?}"
+            );
+        }
+    }
+}
