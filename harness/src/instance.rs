@@ -1393,9 +1393,10 @@ mod tests {
         }
     }
 
-    /// Issue 15 (the general arm of `allows_prepared`, for more than 64 inputs, survived
-    /// all its mutants: every table had one word): with inputs on both sides of bit 64,
-    /// prepared references are allowed exactly when the per-reference check allows them.
+    /// Issue 15 (the general arm of `allows_prepared`, for more than 64 inputs, and the mask
+    /// bounds of `allows` and `refusal` survived all their mutants: every table had one
+    /// word): with inputs on both sides of bit 64, prepared references are allowed exactly
+    /// when the per-reference check allows them, and refused by `refusal` when not.
     #[test]
     fn issue_15_prepared_references_follow_the_rule_past_64_inputs() {
         let sets: [&[u32]; 3] = [&[3], &[66], &[10]];
@@ -1412,6 +1413,11 @@ mod tests {
                 let allowed = refs.iter().all(|r| table.allows(Space::Real, *r));
                 let fast = table.allows_prepared(&table.prepare(Space::Real, refs));
                 assert_eq!(fast, allowed, "{refs:?} after {subset:b}");
+                // The refusal, which has the last word, refuses exactly what is not allowed.
+                let refused = refs
+                    .iter()
+                    .any(|r| table.refusal(Space::Real, *r).is_some());
+                assert_eq!(refused, !allowed, "{refs:?} after {subset:b}");
             }
         }
         // And by hand: after input 66 alone, 101 and 102 may be read, 100 and 103 not.
