@@ -176,6 +176,8 @@ fn fmu_errors_carry_the_fmus_log_and_move_the_instance_to_error() {
         other => panic!("unexpected {other:?}"),
     }
     assert_eq!(lag.state(), InstanceState::Error);
+    // Issue 15 (`error_count` -> 0 survived: no test FMU logged an error in a counted run).
+    assert_eq!((lag.error_count(), lag.warning_count()), (1, 0));
     assert!(matches!(
         lag.do_step(0.0, 0.1),
         Err(Error::CallSequence { .. })
@@ -227,4 +229,55 @@ fn remembered_reads_do_not_widen_the_guard() {
         ));
         gain.do_step(t, 0.1).unwrap();
     }
+}
+
+/// Issue 15 (`set_debug_logging` -> Ok(()) survived: every test instantiated with logging
+/// on): logging switched on later brings the fixture's per-step messages, and switched off
+/// again stops them.
+#[test]
+fn issue_15_debug_logging_is_switched_by_set_debug_logging() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(&common::lag_folder(dir.path())).unwrap();
+    let binary = Arc::new(Binary::load(&fmu.binary_path()).unwrap());
+    let guid = &fmu.model_description.guid;
+    let mut lag =
+        Instance::instantiate(binary, "lag", guid, &fmu.resource_uri(), false, false).unwrap();
+    lag.setup_experiment(None, 0.0, None).unwrap();
+    lag.enter_initialization_mode().unwrap();
+    lag.exit_initialization_mode().unwrap();
+    lag.take_log();
+    lag.do_step(0.0, 0.25).unwrap();
+    assert!(lag.take_log().is_empty());
+    lag.set_debug_logging(true).unwrap();
+    lag.do_step(0.25, 0.25).unwrap();
+    let log = lag.take_log();
+    assert_eq!(log.len(), 1, "{log:?}");
+    assert_eq!(log[0].message, "step 2 done at t=0.5");
+    lag.set_debug_logging(false).unwrap();
+    lag.do_step(0.5, 0.25).unwrap();
+    assert!(lag.take_log().is_empty());
+}
+
+/// Issue 15 (`before_set`'s `&&` -> `||` survived): the Get-after-Set rule is about the
+/// step mode ("before the next step"); in initialization mode an output is read after its
+/// inputs are set whatever it depends on, as the master's initialization does.
+#[test]
+fn issue_15_initialization_mode_reads_after_sets_freely() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut lag = instance_of(&common::lag_folder(dir.path()), "lag", true);
+    lag.setup_experiment(None, 0.0, None).unwrap();
+    lag.enter_initialization_mode().unwrap();
+    lag.set_real(&[0], &[1.0]).unwrap();
+    let mut y = [f64::NAN];
+    lag.get_real(&[1], &mut y).unwrap();
+    assert_eq!(y[0], 0.0);
+    lag.exit_initialization_mode().unwrap();
+    lag.get_real(&[1], &mut y).unwrap();
+    // In step mode the same read after a Set of u is refused (the lag's y does not depend
+    // on u).
+    lag.set_real(&[0], &[1.0]).unwrap();
+    assert!(matches!(
+        lag.get_real(&[1], &mut y),
+        Err(Error::CallSequence { .. })
+    ));
 }
