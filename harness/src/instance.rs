@@ -933,9 +933,8 @@ impl Instance {
         self.length_check(F, refs.refs.len(), values.len())?;
         self.prepared_space(F, refs, Space::Real)?;
         self.require(F, &SETTABLE)?;
-        if !refs.refs.is_empty() && self.state == InstanceState::StepComplete {
-            self.feedthrough.note_prepared(refs);
-        }
+        // Nothing to note for the Get-after-Set rule: in stepComplete, with the lengths and
+        // the type right, `set_real_prepared` takes the usual path.
         self.call_set_real(&refs.refs, values)
     }
 

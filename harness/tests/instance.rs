@@ -6,6 +6,7 @@ mod common;
 
 use std::sync::Arc;
 
+use dualv_harness::model_description::BaseType;
 use dualv_harness::{Binary, Error, Fmu, Instance, InstanceState, StepOutcome};
 
 fn instance(dir: &std::path::Path) -> Instance {
@@ -280,4 +281,125 @@ fn issue_15_initialization_mode_reads_after_sets_freely() {
         lag.get_real(&[1], &mut y),
         Err(Error::CallSequence { .. })
     ));
+}
+
+/// The outcome of a Get or Set as text: the value(s), or the error's variant and message.
+fn outcome<T: std::fmt::Debug>(r: dualv_harness::Result<T>) -> String {
+    match r {
+        Ok(v) => format!("ok {v:?}"),
+        Err(e) => format!("{:?}: {e}", std::mem::discriminant(&e)),
+    }
+}
+
+/// Issue 15 (the usual-case conditions of `get_real_prepared` and `set_real_prepared`, and
+/// `prepared_space`, survived: the prepared paths were only run the usual way): prepared
+/// references take the same checks and give the same answers and errors as the plain
+/// calls, case by case: a length mismatch, references prepared for another type, a read
+/// before initialization, a set after termination, a Get after a Set that the rule
+/// refuses, and one that it allows.
+#[test]
+fn issue_15_prepared_reads_and_writes_answer_as_the_plain_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = common::gain_folder(dir.path());
+    // (state reached, then: set u?, the read's references, values and type, and whether
+    // the read succeeds)
+    type Case = (&'static str, bool, &'static [u32], usize, BaseType, bool);
+    let cases: [Case; 7] = [
+        ("step", false, &[1], 2, BaseType::Real, false),
+        ("step", false, &[1], 1, BaseType::Integer, false),
+        ("instantiated", false, &[1], 1, BaseType::Real, false),
+        // The Set is refused; the read after it is allowed (a terminated FMU is read).
+        ("terminated", true, &[1], 1, BaseType::Real, true),
+        // d, a parameter, after u was set: refused by the rule; y depends on u: allowed.
+        ("step", true, &[5], 1, BaseType::Real, false),
+        ("step", true, &[1], 1, BaseType::Real, true),
+        ("initialization", true, &[5], 1, BaseType::Real, true),
+    ];
+    for (state, set_u, refs, n, base_type, read_ok) in cases {
+        let run = |prepared: bool| {
+            let mut gain = instance_of(&folder, "gain", true);
+            if state != "instantiated" {
+                gain.setup_experiment(None, 0.0, None).unwrap();
+                gain.enter_initialization_mode().unwrap();
+                if state != "initialization" {
+                    gain.exit_initialization_mode().unwrap();
+                }
+                if state == "terminated" {
+                    gain.terminate().unwrap();
+                }
+            }
+            let mut log = Vec::new();
+            if set_u {
+                let u = gain.prepare(BaseType::Real, &[0]);
+                log.push(if prepared {
+                    outcome(gain.set_real_prepared(&u, &[3.0]))
+                } else {
+                    outcome(gain.set_real(&[0], &[3.0]))
+                });
+            }
+            let mut values = vec![f64::NAN; n];
+            let read = gain.prepare(base_type, refs);
+            log.push(if prepared {
+                outcome(gain.get_real_prepared(&read, &mut values))
+            } else if base_type == BaseType::Real {
+                outcome(gain.get_real(refs, &mut values))
+            } else {
+                outcome(gain.get_integer(refs, &mut vec![0; n]))
+            });
+            log.push(format!("{values:?}"));
+            log
+        };
+        let (plain, prepared) = (run(false), run(true));
+        let case = format!("{state}, set u: {set_u}, read {refs:?} x{n} as {base_type:?}");
+        if base_type == BaseType::Real {
+            assert_eq!(prepared, plain, "{case}");
+        } else {
+            assert!(
+                prepared[0].contains("prepared as Integer, not Real"),
+                "{case}: {prepared:?}"
+            );
+        }
+        let read = &prepared[prepared.len() - 2];
+        assert_eq!(read.starts_with("ok"), read_ok, "{case}: {prepared:?}");
+    }
+}
+
+/// Issue 15 (`set_string` -> Ok(()) survived: no test set a String): the lag's label,
+/// set in initialization mode, is what a Get reads back.
+#[test]
+fn issue_15_a_string_parameter_set_is_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut lag = instance(dir.path());
+    lag.setup_experiment(None, 0.0, None).unwrap();
+    lag.enter_initialization_mode().unwrap();
+    assert_eq!(lag.get_string(&[0]).unwrap(), ["lag"]);
+    lag.set_string(&[0], &["first lag"]).unwrap();
+    assert_eq!(lag.get_string(&[0]).unwrap(), ["first lag"]);
+}
+
+/// Issue 15 (`set_real_prepared`'s usual-case conditions on the type and the length
+/// survived): a prepared Set with references prepared for another type, or with as many
+/// values as references but one, is refused as the plain Set refuses it, and sets nothing.
+#[test]
+fn issue_15_prepared_sets_check_the_type_and_the_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut gain = instance_of(&common::gain_folder(dir.path()), "gain", true);
+    gain.setup_experiment(None, 0.0, None).unwrap();
+    gain.enter_initialization_mode().unwrap();
+    gain.exit_initialization_mode().unwrap();
+    let as_integer = gain.prepare(BaseType::Integer, &[0]);
+    let refused = outcome(gain.set_real_prepared(&as_integer, &[3.0]));
+    assert!(
+        refused.contains("prepared as Integer, not Real"),
+        "{refused}"
+    );
+    let u = gain.prepare(BaseType::Real, &[0]);
+    let prepared = outcome(gain.set_real_prepared(&u, &[3.0, 4.0]));
+    let plain = outcome(gain.set_real(&[0], &[3.0, 4.0]));
+    assert_eq!(prepared, plain);
+    assert!(plain.contains("1 value references but 2 values"), "{plain}");
+    // Nothing was set: y is still d * u with u = 0, and may be read (no Set was noted).
+    let mut y = [f64::NAN];
+    gain.get_real(&[1], &mut y).unwrap();
+    assert_eq!(y[0], 0.0);
 }
