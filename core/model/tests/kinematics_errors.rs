@@ -226,8 +226,9 @@ fn issue_15_a_residual_equal_to_the_limit_is_accepted() {
 }
 
 /// Issue 15 (`transmission.abs() < SERIAL_SINGULARITY` -> `==` survived: no test reached a
-/// serial singularity in FK): encoders that put chain 1 fully stretched (crank and coupler
-/// in line) describe a real assembly, which FK solves and must refuse, naming the chain.
+/// serial singularity in FK or in `Data::update`): encoders that put chain 1 fully
+/// stretched (crank and coupler in line) describe a real assembly, which FK solves and must
+/// refuse, naming the chain.
 #[test]
 fn issue_15_a_stretched_chain_is_refused_as_a_serial_singularity() {
     let model = Model::dual_v();
@@ -244,12 +245,9 @@ fn issue_15_a_stretched_chain_is_refused_as_a_serial_singularity() {
         home[1] + (reach - distance) * e[1],
         0.0,
     );
-    // The other chains' angles from IK (on a model whose chain 1 reaches a little further,
-    // which changes nothing for them); chain 1's crank points along the stretched chain.
-    let mut longer = model.clone();
-    longer.chains[0].coupler.length *= 1.0 + 1e-6;
-    let mut q = inverse_kinematics(&longer, &x).unwrap();
-    q[0] = e[1].atan2(e[0]);
+    // The angles from position IK, which solves the stretched chain (only the workspace
+    // update, which needs Jm, refuses it: below).
+    let q = inverse_kinematics(&model, &x).unwrap();
     let err = forward_kinematics(&model, &q, &x, &FkOptions::default()).unwrap_err();
     match err {
         Error::SerialSingularity {
@@ -258,6 +256,20 @@ fn issue_15_a_stretched_chain_is_refused_as_a_serial_singularity() {
         } => {
             assert_eq!(chain, 0);
             assert!(transmission < 1e-6, "{transmission}");
+        }
+        other => panic!("expected SerialSingularity, got {other:?}"),
+    }
+    // Issue 15 (the workspace update's guard `< SERIAL_SINGULARITY` -> `==` survived): the
+    // update refuses the same pose, pulled in by 1e-14 m so that the chain is reachable
+    // with a transmission that is small but not zero, as serially singular.
+    let inside = Pose::new(x[0] - 1e-14 * e[0], x[1] - 1e-14 * e[1], 0.0);
+    match Data::new().update(&model, &inside, &Pose::zeros()) {
+        Err(Error::SerialSingularity {
+            chain,
+            transmission,
+        }) => {
+            assert_eq!(chain, 0);
+            assert!(transmission > 0.0 && transmission < 1e-6, "{transmission}");
         }
         other => panic!("expected SerialSingularity, got {other:?}"),
     }
