@@ -410,3 +410,31 @@ fn issue_12_derivatives_structure_never_stops_a_run() {
     assert!(result.completed(), "{:?}", result.stop);
     assert_eq!(result.rows(), 11);
 }
+
+/// Issue 15 (`step_outcome`'s `status ok && terminated != 0` -> `||` survived: the test
+/// lag always terminated when it discarded): a step longer than the lag's max_step is
+/// discarded without terminating; a fixed-step master cannot retry it shorter, so the run
+/// ends at the point the step started from, as Discarded, not Terminated.
+#[test]
+fn issue_15_a_discard_without_terminating_ends_the_run_as_discarded() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
+    system
+        .apply_settings(&[("max_step".into(), "0.05".into())])
+        .unwrap();
+    let result = simulate(&system, &options(1.0, 0.1)).unwrap();
+    match &result.stop {
+        StopReason::Discarded {
+            component,
+            time,
+            last_successful_time,
+        } => {
+            assert_eq!(component, "LinearLag");
+            assert_eq!(*time, 0.0);
+            assert_eq!(*last_successful_time, Some(0.0));
+        }
+        other => panic!("unexpected stop {other:?}"),
+    }
+    assert_eq!(result.rows(), 1);
+    assert!(!result.completed());
+}

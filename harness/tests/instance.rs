@@ -403,3 +403,44 @@ fn issue_15_prepared_sets_check_the_type_and_the_length() {
     gain.get_real(&[1], &mut y).unwrap();
     assert_eq!(y[0], 0.0);
 }
+
+/// Issue 15 (`Drop for Instance` -> () and `terminate` -> Ok(()) survived: nothing watched
+/// the FMU's side): the fixture counts its live instances; each instance the harness drops
+/// is freed, whatever its state, and terminate moves the instance to terminated, where a
+/// step is refused.
+#[test]
+fn issue_15_instances_are_terminated_and_freed() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(&common::lag_folder(dir.path())).unwrap();
+    let binary = Arc::new(Binary::load(&fmu.binary_path()).unwrap());
+    // SAFETY: the fixture binary the harness loaded above (the same handle); its counter
+    // takes no argument and only reads a static.
+    let library = unsafe { libloading::Library::new(fmu.binary_path()) }.unwrap();
+    // SAFETY: `fixture_live_instances` is `int (void)` in linear_block.c.
+    let live: libloading::Symbol<unsafe extern "C" fn() -> std::ffi::c_int> =
+        unsafe { library.get(b"fixture_live_instances") }.unwrap();
+    // SAFETY: as above.
+    let count = || unsafe { live() };
+    let guid = &fmu.model_description.guid;
+    let uri = fmu.resource_uri();
+    let new = |name| Instance::instantiate(binary.clone(), name, guid, &uri, false, false).unwrap();
+    let (fresh, mut stepping, mut terminated) = (new("fresh"), new("stepping"), new("done"));
+    assert_eq!(count(), 3);
+    for instance in [&mut stepping, &mut terminated] {
+        instance.setup_experiment(None, 0.0, None).unwrap();
+        instance.enter_initialization_mode().unwrap();
+        instance.exit_initialization_mode().unwrap();
+        instance.do_step(0.0, 0.1).unwrap();
+    }
+    terminated.terminate().unwrap();
+    assert_eq!(terminated.state(), InstanceState::Terminated);
+    assert!(matches!(
+        terminated.do_step(0.1, 0.1),
+        Err(Error::CallSequence { .. })
+    ));
+    drop(fresh);
+    assert_eq!(count(), 2);
+    drop(stepping);
+    drop(terminated);
+    assert_eq!(count(), 0);
+}
