@@ -35,6 +35,13 @@ fn instance_of(folder: &std::path::Path, name: &str, structure: bool) -> Instanc
     instance
 }
 
+/// Through fmi2SetupExperiment (start 0, no stop time) and initialization into stepComplete.
+fn to_step_mode(instance: &mut Instance) {
+    instance.setup_experiment(None, 0.0, None).unwrap();
+    instance.enter_initialization_mode().unwrap();
+    instance.exit_initialization_mode().unwrap();
+}
+
 #[test]
 fn calls_out_of_sequence_are_refused_by_the_harness() {
     let dir = tempfile::tempdir().unwrap();
@@ -72,9 +79,7 @@ fn calls_out_of_sequence_are_refused_by_the_harness() {
 fn no_get_after_a_set_until_the_next_step() {
     let dir = tempfile::tempdir().unwrap();
     let mut lag = instance(dir.path());
-    lag.setup_experiment(None, 0.0, None).unwrap();
-    lag.enter_initialization_mode().unwrap();
-    lag.exit_initialization_mode().unwrap();
+    to_step_mode(&mut lag);
     let mut y = [f64::NAN];
     lag.get_real(&[1], &mut y).unwrap();
     assert_eq!(y[0], 0.0);
@@ -105,9 +110,7 @@ fn get_after_set_only_for_outputs_that_depend_on_an_input_set() {
     // The gain: y = d u (d = 2), declared dependent on u; `steps` depends on nothing,
     // `positive` (y > 0) on u.
     let mut gain = instance_of(&common::gain_folder(dir.path()), "gain", true);
-    gain.setup_experiment(None, 0.0, None).unwrap();
-    gain.enter_initialization_mode().unwrap();
-    gain.exit_initialization_mode().unwrap();
+    to_step_mode(&mut gain);
     gain.set_real(&[0], &[1.5]).unwrap();
     let mut y = [f64::NAN];
     gain.get_real(&[1], &mut y).unwrap();
@@ -142,9 +145,7 @@ fn get_after_set_only_for_outputs_that_depend_on_an_input_set() {
 
     // The lag declares y independent of u: refused even with its model structure known.
     let mut lag = instance_of(&common::lag_folder(dir.path()), "lag", true);
-    lag.setup_experiment(None, 0.0, None).unwrap();
-    lag.enter_initialization_mode().unwrap();
-    lag.exit_initialization_mode().unwrap();
+    to_step_mode(&mut lag);
     lag.set_real(&[0], &[1.0]).unwrap();
     assert!(matches!(
         lag.get_real(&[1], &mut y),
@@ -156,9 +157,7 @@ fn get_after_set_only_for_outputs_that_depend_on_an_input_set() {
 fn fmu_errors_carry_the_fmus_log_and_move_the_instance_to_error() {
     let dir = tempfile::tempdir().unwrap();
     let mut lag = instance(dir.path());
-    lag.setup_experiment(None, 0.0, None).unwrap();
-    lag.enter_initialization_mode().unwrap();
-    lag.exit_initialization_mode().unwrap();
+    to_step_mode(&mut lag);
     // A parameter set after initialization: the fixture refuses with fmi2Error.
     match lag.set_real(&[2], &[5.0]) {
         Err(Error::FmiCall {
@@ -191,9 +190,7 @@ fn fmu_errors_carry_the_fmus_log_and_move_the_instance_to_error() {
 fn debug_logging_messages_are_formatted_by_the_shim() {
     let dir = tempfile::tempdir().unwrap();
     let mut lag = instance(dir.path());
-    lag.setup_experiment(None, 0.0, None).unwrap();
-    lag.enter_initialization_mode().unwrap();
-    lag.exit_initialization_mode().unwrap();
+    to_step_mode(&mut lag);
     lag.take_log();
     lag.do_step(0.0, 0.25).unwrap();
     let log = lag.take_log();
@@ -209,9 +206,7 @@ fn debug_logging_messages_are_formatted_by_the_shim() {
 fn remembered_reads_do_not_widen_the_guard() {
     let dir = tempfile::tempdir().unwrap();
     let mut gain = instance_of(&common::gain_folder(dir.path()), "gain", true);
-    gain.setup_experiment(None, 0.0, None).unwrap();
-    gain.enter_initialization_mode().unwrap();
-    gain.exit_initialization_mode().unwrap();
+    to_step_mode(&mut gain);
     let mut y = [f64::NAN];
     let mut d = [f64::NAN];
     for n in 0..3 {
@@ -243,9 +238,7 @@ fn issue_15_debug_logging_is_switched_by_set_debug_logging() {
     let guid = &fmu.model_description.guid;
     let mut lag =
         Instance::instantiate(binary, "lag", guid, &fmu.resource_uri(), false, false).unwrap();
-    lag.setup_experiment(None, 0.0, None).unwrap();
-    lag.enter_initialization_mode().unwrap();
-    lag.exit_initialization_mode().unwrap();
+    to_step_mode(&mut lag);
     lag.take_log();
     lag.do_step(0.0, 0.25).unwrap();
     assert!(lag.take_log().is_empty());
@@ -384,9 +377,7 @@ fn issue_15_a_string_parameter_set_is_read_back() {
 fn issue_15_prepared_sets_check_the_type_and_the_length() {
     let dir = tempfile::tempdir().unwrap();
     let mut gain = instance_of(&common::gain_folder(dir.path()), "gain", true);
-    gain.setup_experiment(None, 0.0, None).unwrap();
-    gain.enter_initialization_mode().unwrap();
-    gain.exit_initialization_mode().unwrap();
+    to_step_mode(&mut gain);
     let as_integer = gain.prepare(BaseType::Integer, &[0]);
     let refused = outcome(gain.set_real_prepared(&as_integer, &[3.0]));
     assert!(
@@ -427,9 +418,7 @@ fn issue_15_instances_are_terminated_and_freed() {
     let (fresh, mut stepping, mut terminated) = (new("fresh"), new("stepping"), new("done"));
     assert_eq!(count(), 3);
     for instance in [&mut stepping, &mut terminated] {
-        instance.setup_experiment(None, 0.0, None).unwrap();
-        instance.enter_initialization_mode().unwrap();
-        instance.exit_initialization_mode().unwrap();
+        to_step_mode(instance);
         instance.do_step(0.0, 0.1).unwrap();
     }
     terminated.terminate().unwrap();

@@ -1,4 +1,5 @@
 //! Bad inputs to the kinematics get clear errors, never a panic or a silent NaN.
+mod common;
 
 use dualv_model::{
     forward_kinematics, inverse_kinematics, Data, Error, FkOptions, Joints, Model, Pose,
@@ -143,18 +144,12 @@ fn update_motion_matches_update_but_for_the_angles() {
 /// RMS over the chains of |P_i(X) - B_i(q_i)| - L2_i, the coupler-length errors at pose `x`
 /// for the crank angles `q`, from the model's points (independently of the solver).
 fn coupler_length_rms(model: &Model, q: &Joints, x: &Pose) -> f64 {
-    let (s, c) = x[2].sin_cos();
     let sum: f64 = model
         .chains
         .iter()
         .zip(q.iter())
         .map(|(chain, &qi)| {
-            let [ax, ay] = chain.attachment;
-            let tip = [x[0] + c * ax - s * ay, x[1] + s * ax + c * ay];
-            let elbow = [
-                chain.base[0] + chain.crank.length * qi.cos(),
-                chain.base[1] + chain.crank.length * qi.sin(),
-            ];
+            let (tip, elbow) = common::tip_and_elbow(chain, x, qi);
             let error = (tip[0] - elbow[0]).hypot(tip[1] - elbow[1]) - chain.coupler.length;
             error * error
         })

@@ -1,24 +1,19 @@
 //! The transmission measure of `singularity_margins` against the geometry: for each chain,
 //! |sin(phi_i - q_i)| from the crank angle of `inverse_kinematics` and the direction from the
 //! elbow to the plate tip, computed here from the model's points.
+mod common;
 
 use dualv_model::{inverse_kinematics, singularity_margins, Data, Model, Pose};
 
 /// |sin| of the angle between the crank and the coupler of each chain at pose `x`.
 fn transmissions_from_geometry(model: &Model, x: &Pose) -> Vec<f64> {
     let q = inverse_kinematics(model, x).unwrap();
-    let (s, c) = x[2].sin_cos();
     model
         .chains
         .iter()
         .zip(q.iter())
         .map(|(chain, &qi)| {
-            let [ax, ay] = chain.attachment;
-            let tip = [x[0] + c * ax - s * ay, x[1] + s * ax + c * ay];
-            let elbow = [
-                chain.base[0] + chain.crank.length * qi.cos(),
-                chain.base[1] + chain.crank.length * qi.sin(),
-            ];
+            let (tip, elbow) = common::tip_and_elbow(chain, x, qi);
             let phi = (tip[1] - elbow[1]).atan2(tip[0] - elbow[0]);
             (phi - qi).sin().abs()
         })
