@@ -123,6 +123,48 @@
 # - harness/src/master.rs, the progress bar: `progress_bar` -> None and its `&&`, `>=`, and
 #   in `simulate` the redraw interval (`steps / 200`, `completed % tick == 0`): they decide
 #   whether and when a bar is drawn on the terminal, for people; no result depends on it.
+# Found by the runs of 12-24 evening (forward.rs, inverse.rs, the harness's instance.rs):
+# - core/model/src/kinematics/forward.rs, the working-mode check `transmission *
+#   elbow.sign() > 0.0`: `*` -> `/` divides by +-1, the same bits; `>` -> `>=` differs only
+#   for a transmission of exactly zero, which the serial-singularity check before it has
+#   already refused.
+# - core/model/src/kinematics/forward.rs and inverse.rs (`Data::update`), the
+#   serial-singularity guards `< SERIAL_SINGULARITY` -> `<=`: differ only for a
+#   transmission of exactly 1e-6 (not killed: no test builds a pose or encoder angles that
+#   give that float; `==` is killed in both).
+# - harness/src/instance.rs, `note_prepared`'s guard `self.id == 0` -> `!= 0`: every table
+#   read from a model description has an id of 1 or more, so the mutant sends all of them
+#   to `note_set`, which notes the same bits (a cost); the one table with id 0, the
+#   default one without a model structure, has no inputs, and its prepared references
+#   note what `note_set` notes (every reference another input, `set_other`).
+# - harness/src/instance.rs, the Get-after-Set rule's fast paths that fall back to the full
+#   check with the same answer: `allows_prepared`'s one-word arm deleted (the general arm
+#   gives the same for one word), `approved` -> false and `approve` -> () (no batch is
+#   remembered: every Get after a Set is checked reference by reference, a cost), and
+#   `approve`'s guard `set_other || refs.len() > 64` with `&&`, or `>` as `==`, `<` or
+#   `>=` (it is only called after a batch was allowed, which a set non-input rules out;
+#   a batch remembered or not changes only whether the next check is the fast one, and a
+#   long one remembered is matched whole like any other: memory, not an answer).
+# - core/model/src/kinematics/forward.rs, `step_length`'s range guard `sum > 1e-280 && sum <
+#   1e280` with `>` as `==` or `>=`, or `<` as `==`: the guard only chooses between
+#   sqrt(sum) and the nested hypot, which give the same norm to rounding wherever no
+#   square underflows or overflows; the mutants send plain steps to hypot (a cost), and
+#   `issue_15_step_length_is_the_scaled_euclidean_norm_at_any_scale` checks the extremes,
+#   where only hypot is right. `sum < 1e280` -> `<=` differs at exactly 1e280, where the
+#   two agree as well.
+# - core/model/src/kinematics/forward.rs, `residual_and_jacobian`'s `len > 0.0` -> `>=`
+#   (not killed): differs only when a Gauss-Newton iterate puts a plate tip exactly on its
+#   elbow, a coupler of zero length.
+# - harness/src/instance.rs, `before_get`'s `any_set && !approved(..)` -> `||`: with nothing
+#   set, every read is allowed either way; the mutant runs the per-reference check (which
+#   allows it) and remembers an approval with no input bits, which no later state matches
+#   (a set of inputs sets a bit, a set of anything else rules approvals out).
+# - harness/src/instance.rs, `get_real_prepared`'s usual case `(!any_set ||
+#   allows_prepared(..))` -> `&&`: after a Set, every prepared read then takes the checked
+#   path, which asks the same rule and gives the same answer (a cost).
+# - core/trajectory/src/time_law.rs, the C3 law's `t < big_t - tau` -> `<=`: at t = T - tau
+#   the cruise and the last blend meet with the same lambda, rate, acceleration (0) and
+#   jerk (0): the law is C3 there by construction, so the two branches agree to rounding.
 # Timeouts and equivalents found by the runs of 12-24:
 # - core/trajectory/src/shape.rs, `powi`: `while e > 0` -> `>=` loops forever: a timeout,
 #   not a pass.
