@@ -4,6 +4,17 @@ mod common;
 
 use dualv_harness::{simulate, Error, SimulationOptions, StopReason, System};
 
+/// The test lag with these settings applied (name, value).
+fn lag_with(dir: &std::path::Path, settings: &[(&str, &str)]) -> System {
+    let mut system = System::open(&common::lag_folder(dir), None).unwrap();
+    let settings: Vec<(String, String)> = settings
+        .iter()
+        .map(|&(name, value)| (name.into(), value.into()))
+        .collect();
+    system.apply_settings(&settings).unwrap();
+    system
+}
+
 fn options(stop: f64, step: f64) -> SimulationOptions {
     SimulationOptions {
         stop_time: Some(stop),
@@ -15,14 +26,7 @@ fn options(stop: f64, step: f64) -> SimulationOptions {
 #[test]
 fn lag_step_response_matches_the_closed_form_on_the_grid() {
     let dir = tempfile::tempdir().unwrap();
-    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
-    system
-        .apply_settings(&[
-            ("u".into(), "1".into()),
-            ("a".into(), "-2".into()),
-            ("b".into(), "2".into()),
-        ])
-        .unwrap();
+    let system = lag_with(dir.path(), &[("u", "1"), ("a", "-2"), ("b", "2")]);
     let h = 0.01;
     let result = simulate(&system, &options(1.0, h)).unwrap();
     assert!(result.completed(), "{:?}", result.stop);
@@ -68,11 +72,7 @@ fn archive_and_folder_give_identical_results() {
 
 /// The lag with discard_at = 0.5 s: it warns, discards and terminates there.
 fn lag_discarding_at_half(dir: &std::path::Path) -> System {
-    let mut system = System::open(&common::lag_folder(dir), None).unwrap();
-    system
-        .apply_settings(&[("discard_at".into(), "0.5".into())])
-        .unwrap();
-    system
+    lag_with(dir, &[("discard_at", "0.5")])
 }
 
 #[test]
@@ -111,13 +111,7 @@ fn issue_15_a_lone_fmu_terminated_on_the_grid_records_its_last_point_once() {
 #[test]
 fn issue_15_a_lone_fmu_terminated_inside_a_step_records_where_it_stopped() {
     let dir = tempfile::tempdir().unwrap();
-    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
-    system
-        .apply_settings(&[
-            ("discard_at".into(), "0.55".into()),
-            ("u".into(), "1".into()),
-        ])
-        .unwrap();
+    let system = lag_with(dir.path(), &[("discard_at", "0.55"), ("u", "1")]);
     let result = simulate(&system, &options(1.0, 0.1)).unwrap();
     match &result.stop {
         StopReason::Terminated { time, .. } => assert!((time - 0.55).abs() < 1e-12, "{time}"),
@@ -136,10 +130,7 @@ fn issue_15_a_lone_fmu_terminated_inside_a_step_records_where_it_stopped() {
 #[test]
 fn issue_15_messages_past_what_an_instance_keeps_are_counted_as_left_off() {
     let dir = tempfile::tempdir().unwrap();
-    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
-    system
-        .apply_settings(&[("warn_from".into(), "0".into())])
-        .unwrap();
+    let system = lag_with(dir.path(), &[("warn_from", "0")]);
     let result = simulate(&system, &options(1.5, 0.01)).unwrap();
     assert_eq!(result.warnings, 150);
     assert_eq!(result.messages.len(), 100);
@@ -418,10 +409,7 @@ fn issue_12_derivatives_structure_never_stops_a_run() {
 #[test]
 fn issue_15_a_discard_without_terminating_ends_the_run_as_discarded() {
     let dir = tempfile::tempdir().unwrap();
-    let mut system = System::open(&common::lag_folder(dir.path()), None).unwrap();
-    system
-        .apply_settings(&[("max_step".into(), "0.05".into())])
-        .unwrap();
+    let system = lag_with(dir.path(), &[("max_step", "0.05")]);
     let result = simulate(&system, &options(1.0, 0.1)).unwrap();
     match &result.stop {
         StopReason::Discarded {
