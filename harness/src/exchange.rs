@@ -70,15 +70,19 @@ impl Exchanged for f64 {
         factor * value + offset
     }
     const BASE_TYPE: BaseType = BaseType::Real;
+    #[inline(always)]
     fn get(instance: &mut Instance, refs: &PreparedRefs, values: &mut [Self]) -> Result<()> {
         instance.get_real_prepared(refs, values)
     }
+    #[inline(always)]
     fn set(instance: &mut Instance, refs: &PreparedRefs, values: &[Self]) -> Result<()> {
         instance.set_real_prepared(refs, values)
     }
+    #[inline(always)]
     fn get_stored(i: &mut Instance, refs: &PreparedRefs, s: &mut [f64]) -> Option<Result<()>> {
         Some(Self::get(i, refs, s))
     }
+    #[inline(always)]
     fn set_stored(i: &mut Instance, refs: &PreparedRefs, s: &[f64]) -> Option<Result<()>> {
         Some(Self::set(i, refs, s))
     }
@@ -186,6 +190,7 @@ impl<T: Exchanged, L: Link> Batch<T, L> {
 
 impl<T: Exchanged> Batch<T, usize> {
     /// Reads the outputs into their slots.
+    #[inline(always)]
     fn get(&mut self, instance: &mut Instance, values: &mut Values) -> Result<()> {
         if self.links.is_empty() {
             return Ok(());
@@ -215,6 +220,7 @@ impl<T: Exchanged> Batch<T, usize> {
 impl<T: Exchanged> Batch<T, Source> {
     /// Sets the inputs whose sources are known (all of them after the first exchange); an
     /// input whose source is not yet known keeps its own start value.
+    #[inline(always)]
     fn set(&mut self, instance: &mut Instance, values: &Values) -> Result<()> {
         if self.links.is_empty() {
             return Ok(());
@@ -285,7 +291,7 @@ impl Gets {
             && self.string.0.is_empty()
     }
 
-    #[inline]
+    #[inline(always)]
     fn run(&mut self, instance: &mut Instance, values: &mut Values) -> Result<()> {
         if self.reals_only {
             return self.real.get(instance, values);
@@ -330,7 +336,7 @@ impl Sets {
         self.real.links.is_empty() && self.integer.links.is_empty() && self.boolean.links.is_empty()
     }
 
-    #[inline]
+    #[inline(always)]
     fn run(&mut self, instance: &mut Instance, values: &Values) -> Result<()> {
         if self.reals_only {
             return self.real.set(instance, values);
@@ -339,6 +345,21 @@ impl Sets {
         self.integer.set(instance, values)?;
         self.boolean.set(instance, values)
     }
+}
+
+/// A group whose transfers are one batched Real Get or Set between the instance and one
+/// ascending range of slots, without unit conversion (every source known, for a Set):
+/// what most exchanges are once the first communication point is past. The master runs
+/// these without the per-type dispatch of [`Exchange::run`]; the instance's checks (its
+/// state, the Get-after-Set rule) are the same.
+#[derive(Debug, Clone)]
+pub(crate) struct DirectReals {
+    /// The value references, prepared on the instance.
+    pub refs: PreparedRefs,
+    /// The slots they are read into or written from.
+    pub slots: Range<usize>,
+    /// A Get (else a Set).
+    pub get: bool,
 }
 
 /// One group of an [`Exchange`]'s transfers (see [`ComponentPlan`]).
@@ -386,6 +407,34 @@ impl Exchange {
         self.other_inputs.run(instance, values)
     }
 
+    /// `group` as one direct Real transfer, if it is one now (see [`DirectReals`]).
+    pub fn direct_reals(&self, group: Group) -> Option<DirectReals> {
+        let (refs, direct, get) = match group {
+            Group::FreeOutputs | Group::FedOutputs => {
+                let gets = match group {
+                    Group::FreeOutputs => &self.free_outputs,
+                    _ => &self.fed_outputs,
+                };
+                (gets.reals_only && gets.real.all_known).then_some(())?;
+                (&gets.real.refs, &gets.real.direct, true)
+            }
+            Group::FedInputs | Group::OtherInputs => {
+                let sets = match group {
+                    Group::FedInputs => &self.fed_inputs,
+                    _ => &self.other_inputs,
+                };
+                (sets.reals_only && sets.real.all_known).then_some(())?;
+                (&sets.real.refs, &sets.real.direct, false)
+            }
+        };
+        let slots = direct.clone().filter(|r| !r.is_empty())?;
+        Some(DirectReals {
+            refs: refs.clone(),
+            slots,
+            get,
+        })
+    }
+
     /// Whether `group` has no transfer (running it does nothing).
     pub fn is_empty(&self, group: Group) -> bool {
         match group {
@@ -400,6 +449,7 @@ impl Exchange {
     /// component in the order, the outputs that depend on no driven input, then the
     /// feedthrough inputs (their sources were exchanged earlier in the order), then the
     /// outputs that depend on them; the other inputs once every component has been read.
+    #[inline(always)]
     pub fn run(
         &mut self,
         group: Group,

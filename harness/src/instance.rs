@@ -885,7 +885,7 @@ impl Instance {
 
     /// [`Instance::get_real`] of prepared Real references: the same checks and errors. The
     /// usual case (stepComplete, the batch allowed) is decided inline.
-    #[inline]
+    #[inline(always)]
     pub fn get_real_prepared(&mut self, refs: &PreparedRefs, values: &mut [f64]) -> Result<()> {
         let usual = refs.space == Space::Real
             && refs.refs.len() == values.len()
@@ -912,7 +912,7 @@ impl Instance {
 
     /// [`Instance::set_real`] of prepared Real references: the same checks and errors. The
     /// usual case (stepComplete) is decided inline.
-    #[inline]
+    #[inline(always)]
     pub fn set_real_prepared(&mut self, refs: &PreparedRefs, values: &[f64]) -> Result<()> {
         let usual = refs.space == Space::Real
             && refs.refs.len() == values.len()
@@ -957,7 +957,7 @@ impl Instance {
         ))
     }
 
-    #[inline]
+    #[inline(always)]
     fn call_get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<()> {
         if refs.is_empty() {
             return Ok(());
@@ -975,7 +975,7 @@ impl Instance {
         self.check_ok("fmi2GetReal", s)
     }
 
-    #[inline]
+    #[inline(always)]
     fn call_set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<()> {
         if refs.is_empty() {
             return Ok(());

@@ -21,7 +21,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::binary::Binary;
-use crate::exchange::{Exchange, Group, Values};
+use crate::exchange::{DirectReals, Exchange, Group, Values};
 use crate::input::InputSignals;
 use crate::instance::{Instance, InstanceState, StepOutcome};
 use crate::model_description::{BaseType, Value};
@@ -86,15 +86,24 @@ fn instantiate(c: &SystemComponent, plan: &Plan, options: &SimulationOptions) ->
 /// Where a step stopped short: the component and what its step returned.
 type ShortStep = Option<(usize, StepOutcome)>;
 
+/// One exchange of a Gauss-Seidel communication point, as the loop runs it.
+enum PointOp {
+    /// One batched Real Get or Set straight between component `k` and its slots.
+    Direct { k: usize, reals: DirectReals },
+    /// Group `group` of component `k` through [`Exchange::run`] (any other transfers).
+    General { k: usize, group: Group },
+}
+
 /// A run in progress: the instances, their exchanges and the slots.
 struct Run<'a> {
     plan: &'a Plan,
     input: Option<&'a InputSignals>,
     instances: Vec<Instance>,
     exchanges: Vec<Exchange>,
-    /// The Gauss-Seidel exchange at a communication point as (component, group), the
-    /// groups without transfers left out (see [`Exchange::run`]).
-    gauss_seidel: Vec<(usize, Group)>,
+    /// The Gauss-Seidel exchange at a communication point, the groups without transfers
+    /// left out (see [`Exchange::run`]): all [`PointOp::General`] up to the exchange at
+    /// t_0, then [`PointOp::Direct`] where a group allows it (see [`Run::direct_ops`]).
+    gauss_seidel: Vec<PointOp>,
     values: Values,
     /// The recorded columns' slots, numbers and strings.
     number_slots: Vec<usize>,
@@ -143,6 +152,7 @@ impl<'a> Run<'a> {
         // need).
         if plan.algorithm == Algorithm::GaussSeidel {
             run.gauss_seidel_point()?;
+            run.direct_ops();
         }
         Ok(run)
     }
@@ -157,20 +167,46 @@ impl<'a> Run<'a> {
         }
     }
 
-    /// The (component, group) list of [`Run::gauss_seidel`].
-    fn gauss_seidel_order(&self) -> Vec<(usize, Group)> {
+    /// The operations of [`Run::gauss_seidel`], all general.
+    fn gauss_seidel_order(&self) -> Vec<PointOp> {
         let order = &self.plan.order;
         let read = [Group::FreeOutputs, Group::FedInputs, Group::FedOutputs];
         let reads = order.iter().flat_map(|&k| read.map(|g| (k, g)));
         let others = order.iter().map(|&k| (k, Group::OtherInputs));
         let all = reads.chain(others);
         all.filter(|&(k, g)| !self.exchanges[k].is_empty(g))
+            .map(|(k, group)| PointOp::General { k, group })
             .collect()
     }
 
+    /// Turns the general operations that are one direct Real transfer (now that the
+    /// exchange at t_0 has read every output and known every source) into direct ones.
+    fn direct_ops(&mut self) {
+        for op in self.gauss_seidel.iter_mut() {
+            if let PointOp::General { k, group } = *op {
+                if let Some(reals) = self.exchanges[k].direct_reals(group) {
+                    *op = PointOp::Direct { k, reals };
+                }
+            }
+        }
+    }
+
     fn gauss_seidel_point(&mut self) -> Result<()> {
-        for &(k, group) in &self.gauss_seidel {
-            self.exchanges[k].run(group, &mut self.instances[k], &mut self.values)?;
+        for op in &self.gauss_seidel {
+            match op {
+                PointOp::Direct { k, reals } => {
+                    let instance = &mut self.instances[*k];
+                    let slots = &mut self.values.numbers[reals.slots.clone()];
+                    if reals.get {
+                        instance.get_real_prepared(&reals.refs, slots)?;
+                    } else {
+                        instance.set_real_prepared(&reals.refs, slots)?;
+                    }
+                }
+                PointOp::General { k, group } => {
+                    self.exchanges[*k].run(*group, &mut self.instances[*k], &mut self.values)?;
+                }
+            }
         }
         Ok(())
     }
