@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use dualv_control::{Controller, ControllerConfig, Feedforward, Status, Tracker, TrackerState};
 use dualv_fmi2::{
-    CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
+    CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo, RealPlan,
     StateReader, StateWriter,
 };
 use dualv_formats::{ModelFiles, ProgramFiles};
@@ -73,10 +73,9 @@ pub struct ControllerFmu {
     ticks_computed: u64,
 }
 
-/// The controller's plans of a Real batch ([`FmiModel::plan_reals`]).
+/// The controller's plans of a Real batch ([`FmiModel::plan_reals`]): the output kinds
+/// code each output as [`Output::code`], the inputs by their component.
 mod plan {
-    /// Anything else: decided value by value.
-    pub const MIXED: u32 = 0;
     /// Outputs of which at least one needs the tick at the current point.
     pub const TICK: u32 = 1;
     /// Outputs that depend on time alone, q_d among them (inverse kinematics).
@@ -378,8 +377,8 @@ impl ControllerFmu {
     }
 
     /// [`ControllerFmu::pending_reals`] of outputs copied from the reference sample as
-    /// they are (no q_d: `vrs` are such): one sample, no copy of it.
-    fn pending_samples(&mut self, vrs: &[u32], values: &mut [f64]) -> bool {
+    /// they are (no q_d: the plan's codes are such): one sample, no copy of it.
+    fn pending_samples(&mut self, plan: &RealPlan, values: &mut [f64]) -> bool {
         let pending = self
             .running
             .as_ref()
@@ -388,12 +387,12 @@ impl ControllerFmu {
             return false;
         };
         let s = running.committed.upcoming();
-        for (r, out) in vrs.iter().zip(values.iter_mut()) {
-            *out = match Output::decode(*r) {
-                Some(Output::DesiredPose(i)) => s.pose[i],
-                Some(Output::DesiredVelocity(i)) => s.velocity[i],
-                Some(Output::DesiredAcceleration(i)) => s.acceleration[i],
-                Some(Output::Lambda) => s.lambda,
+        for (code, out) in plan.codes().iter().zip(values.iter_mut()) {
+            *out = match Output::from_code(*code) {
+                Output::DesiredPose(i) => s.pose[i],
+                Output::DesiredVelocity(i) => s.velocity[i],
+                Output::DesiredAcceleration(i) => s.acceleration[i],
+                Output::Lambda => s.lambda,
                 // Not in such a batch (plan_reals): the general path decides.
                 _ => return false,
             };
@@ -481,6 +480,24 @@ impl ControllerFmu {
         Ok(())
     }
 
+    /// The output of code `code` ([`Output::code`]) as the tracker's last tick computed
+    /// it: [`ControllerFmu::tick_real`] without decoding the code first.
+    #[inline(always)]
+    fn coded_tick_real(tracker: &Tracker, code: u8) -> f64 {
+        let o = tracker.controller().output();
+        let block = match code >> 2 {
+            0 => o.torque.as_slice(),
+            1 => o.q_desired.as_slice(),
+            2 => o.reference.pose.as_slice(),
+            3 => o.reference.velocity.as_slice(),
+            4 => o.reference.acceleration.as_slice(),
+            5 => o.pose_estimate.as_slice(),
+            6 => return o.internal_before,
+            _ => return tracker.sample().lambda,
+        };
+        block[usize::from(code & 3)]
+    }
+
     /// A Real output as the tracker's last tick computed it.
     #[inline(always)]
     fn tick_real(tracker: &Tracker, output: Output) -> f64 {
@@ -561,64 +578,74 @@ impl FmiModel for ControllerFmu {
         self.tick_reals(evaluated, vrs, values)
     }
 
-    fn plan_reals(vrs: &[u32]) -> u32 {
+    fn plan_reals(vrs: &[u32]) -> RealPlan {
+        let inputs = |r| input_index(r).and_then(|i| u8::try_from(i).ok());
         if vrs.iter().all(|r| input_index(*r).is_some()) {
-            return plan::INPUTS;
+            return RealPlan::coded(plan::INPUTS, vrs, inputs);
         }
         let mut time_only = true;
         for r in vrs {
             match Output::decode(*r) {
                 Some(o) => time_only &= o.time_only(),
-                None => return plan::MIXED,
+                None => return RealPlan::NONE,
             }
         }
         let joints = vrs
             .iter()
             .any(|r| matches!(Output::decode(*r), Some(Output::DesiredJoint(_))));
-        match (time_only, joints) {
+        let kind = match (time_only, joints) {
             (true, false) => plan::SAMPLE,
             (true, true) => plan::TIME_ONLY,
             (false, _) => plan::TICK,
-        }
+        };
+        RealPlan::coded(kind, vrs, |r| Output::decode(r).map(Output::code))
     }
 
+    #[inline]
     fn get_planned_reals(
         &mut self,
-        plan: u32,
+        plan: &RealPlan,
         vrs: &[u32],
         values: &mut [f64],
     ) -> Result<(), ModelFailure> {
         // The batch was decided once: only the tick's state is asked here.
-        let known = [plan::TICK, plan::TIME_ONLY, plan::SAMPLE].contains(&plan);
+        let known = matches!(plan.kind, plan::TICK | plan::TIME_ONLY | plan::SAMPLE);
         if self.running.is_none() || !known {
             return self.get_reals(vrs, values);
         }
         let evaluated = self.evaluated();
-        if plan == plan::SAMPLE && !evaluated && self.pending_samples(vrs, values) {
+        if plan.kind == plan::SAMPLE && !evaluated && self.pending_samples(plan, values) {
             return Ok(());
         }
-        if plan != plan::TICK && !evaluated && self.pending_reals(vrs, values)? {
+        if plan.kind != plan::TICK && !evaluated && self.pending_reals(vrs, values)? {
             return Ok(());
         }
-        self.tick_reals(evaluated, vrs, values)
+        let tracker = match &self.running {
+            Some(running) if evaluated => &running.committed,
+            _ => self.current()?,
+        };
+        for (code, out) in plan.codes().iter().zip(values.iter_mut()) {
+            *out = Self::coded_tick_real(tracker, *code);
+        }
+        Ok(())
     }
 
+    #[inline]
     fn set_planned_reals(
         &mut self,
-        plan: u32,
+        plan: &RealPlan,
         vrs: &[u32],
         values: &[f64],
     ) -> Result<(), ModelFailure> {
-        if plan != plan::INPUTS {
+        if plan.kind != plan::INPUTS {
             return self.set_reals(vrs, values);
         }
         // Measured angles only: written, the evaluated tick undone once if any changed.
         let mut changed = false;
-        for (r, value) in vrs.iter().zip(values) {
-            if let Some(i) = input_index(*r) {
-                changed |= self.q[i].to_bits() != value.to_bits();
-                self.q[i] = *value;
-            }
+        for (i, value) in plan.codes().iter().zip(values) {
+            let q = &mut self.q[usize::from(*i)];
+            changed |= q.to_bits() != value.to_bits();
+            *q = *value;
         }
         if changed {
             self.discard_evaluation()?;
@@ -734,6 +761,7 @@ impl FmiModel for ControllerFmu {
         self.start(Some(log))
     }
 
+    #[inline]
     fn do_step(&mut self, time: f64, step: f64, log: &mut Log<'_>) -> Result<(), ModelFailure> {
         self.time = time;
         // The usual case: the tick of this point was evaluated when tau was read, and

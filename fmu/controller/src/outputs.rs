@@ -115,6 +115,38 @@ impl Output {
         TABLE.get(r as usize).copied().flatten()
     }
 
+    /// Its code in a plan ([`dualv_fmi2::RealPlan::coded`]): block times 4 plus component,
+    /// the blocks numbered as [`Output::from_code`] reads them.
+    pub fn code(self) -> u8 {
+        let (block, i) = match self {
+            Output::Torque(i) => (0, i),
+            Output::DesiredJoint(i) => (1, i),
+            Output::DesiredPose(i) => (2, i),
+            Output::DesiredVelocity(i) => (3, i),
+            Output::DesiredAcceleration(i) => (4, i),
+            Output::PoseEstimate(i) => (5, i),
+            Output::TauInternal => (6, 0),
+            Output::Lambda => (7, 0),
+        };
+        // Components are below 4 (the widest block is tau's).
+        block * 4 + (i as u8 & 3)
+    }
+
+    /// The output of code `code` ([`Output::code`]).
+    pub fn from_code(code: u8) -> Output {
+        let i = usize::from(code & 3);
+        match code >> 2 {
+            0 => Output::Torque(i),
+            1 => Output::DesiredJoint(i),
+            2 => Output::DesiredPose(i),
+            3 => Output::DesiredVelocity(i),
+            4 => Output::DesiredAcceleration(i),
+            5 => Output::PoseEstimate(i),
+            6 => Output::TauInternal,
+            _ => Output::Lambda,
+        }
+    }
+
     /// Whether it depends on time alone (not on the measured angles): it can be read
     /// before q is set without evaluating the tick.
     pub fn time_only(self) -> bool {
@@ -132,4 +164,23 @@ impl Output {
 /// The measured angle q[i] with value reference `r`, if it is one.
 pub fn input_index(r: u32) -> Option<usize> {
     index_in(&vr::Q, r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 13: each output's plan code reads back as that output, and no two outputs
+    /// share a code.
+    #[test]
+    fn issue_13_every_output_code_reads_back_as_its_output() {
+        let mut seen = std::collections::HashSet::new();
+        for r in 0..TABLE_LEN as u32 {
+            if let Some(o) = Output::decode(r) {
+                assert_eq!(Output::from_code(o.code()), o, "vr {r}");
+                assert!(seen.insert(o.code()), "vr {r}: code {} twice", o.code());
+            }
+        }
+        assert_eq!(seen.len(), 22);
+    }
 }

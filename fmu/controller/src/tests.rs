@@ -538,7 +538,7 @@ fn read_one_by_one(c: &mut ControllerFmu, vrs: &[u32]) -> Vec<u64> {
 fn read_planned(c: &mut ControllerFmu, vrs: &[u32]) -> Vec<u64> {
     let mut values = vec![0.0; vrs.len()];
     let plan = ControllerFmu::plan_reals(vrs);
-    c.get_planned_reals(plan, vrs, &mut values).unwrap();
+    c.get_planned_reals(&plan, vrs, &mut values).unwrap();
     values.iter().map(|v| v.to_bits()).collect()
 }
 
@@ -578,7 +578,7 @@ fn issue_13_planned_batches_read_what_value_by_value_calls_read() {
                 assert_eq!(read_planned(&mut planned, vrs), expected, "step {n}");
             }
             let set = |planned: &mut ControllerFmu, single: &mut ControllerFmu| {
-                planned.set_planned_reals(q_plan, &vr::Q, &q).unwrap();
+                planned.set_planned_reals(&q_plan, &vr::Q, &q).unwrap();
                 for (r, v) in vr::Q.iter().zip(q) {
                     single.set_real(*r, v).unwrap();
                 }
@@ -597,6 +597,46 @@ fn issue_13_planned_batches_read_what_value_by_value_calls_read() {
             }
         }
         assert_eq!(planned.ticks_computed(), single.ticks_computed());
+    }
+}
+
+/// Issue 13: a planned batch of outputs from every block of the tick (each read through its
+/// code) gives the bits of value-by-value reads, while the robot moves (so that no two
+/// blocks hold the same numbers).
+#[test]
+fn issue_13_a_planned_batch_from_every_block_reads_what_single_reads_read() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let batch = [
+        vr::TAU[0],
+        vr::TAU[1],
+        vr::TAU[2],
+        vr::TAU[3],
+        vr::Q_D[0],
+        vr::Q_D[3],
+        vr::X_D[1],
+        vr::XDOT_D[2],
+        vr::XDDOT_D[0],
+        vr::X_EST[0],
+        vr::X_EST[2],
+        vr::TAU_INTERNAL,
+        vr::LAMBDA,
+    ];
+    let program = "segment = [{ kind = \"move\", duration = 0.1, to = [0.01, 0.005, 0.01] }]";
+    let build = || initialized(|c| c.set_string(Parameter::program.vr(), program).unwrap());
+    let (mut planned, mut single) = (build().unwrap(), build().unwrap());
+    for n in 0..200 {
+        let q = wobbling_q(n);
+        for c in [&mut planned, &mut single] {
+            for (r, v) in vr::Q.iter().zip(q) {
+                c.set_real(*r, v).unwrap();
+            }
+        }
+        let expected = read_one_by_one(&mut single, &batch);
+        assert_eq!(read_planned(&mut planned, &batch), expected, "step {n}");
+        for c in [&mut planned, &mut single] {
+            c.do_step(f64::from(n) * 1e-4, 1e-4, &mut Log::new(&logger))
+                .unwrap();
+        }
     }
 }
 
@@ -785,7 +825,7 @@ fn issue_15_a_parameter_set_as_a_planned_batch_is_set() {
     let mut c = ControllerFmu::new(&env()).unwrap();
     let batch = [Parameter::kp.vr(), Parameter::kd.vr()];
     let plan = ControllerFmu::plan_reals(&batch);
-    c.set_planned_reals(plan, &batch, &[1234.0, 56.0]).unwrap();
+    c.set_planned_reals(&plan, &batch, &[1234.0, 56.0]).unwrap();
     assert_eq!(c.get_real(Parameter::kp.vr()).unwrap(), 1234.0);
     assert_eq!(c.get_real(Parameter::kd.vr()).unwrap(), 56.0);
 }

@@ -4,11 +4,12 @@
 //! to one of those (same references, compared element by element) skips the checks of
 //! each reference. Fixed size: remembering allocates nothing.
 
+use crate::plan::{RealPlan, MAX_PLANNED};
 use crate::state::{FmuState, StateMask};
 use crate::variable::Access;
 
 /// Longest batch remembered; longer ones are checked reference by reference every time.
-pub const MAX_BATCH: usize = 16;
+pub const MAX_BATCH: usize = MAX_PLANNED;
 
 /// How many batches of each direction an instance remembers (the oldest is forgotten
 /// first).
@@ -28,15 +29,15 @@ struct Entry {
     key: u64,
     /// For a Set: the states in which every reference of the batch may be set.
     settable: StateMask,
-    /// The model's plan of the batch ([`crate::Model::plan_reals`]; 0 for other types).
-    plan: u32,
+    /// The model's plan of the batch ([`crate::Model::plan_reals`]; none for other types).
+    plan: RealPlan,
     vrs: [u32; MAX_BATCH],
 }
 
 const EMPTY: Entry = Entry {
     key: 0,
     settable: StateMask::of(&[]),
-    plan: 0,
+    plan: RealPlan::NONE,
     vrs: [0; MAX_BATCH],
 };
 
@@ -76,7 +77,7 @@ impl BatchMemo {
         access: Access,
         state: FmuState,
         vrs: &[u32],
-    ) -> Option<u32> {
+    ) -> Option<&RealPlan> {
         let key = key(access, vrs)?;
         // The rest element by element: a call of memcmp would cost more than these few
         // compares.
@@ -87,7 +88,7 @@ impl BatchMemo {
         let e = self.entries[direction as usize].iter().find(|e| {
             e.key == key && e.vrs[1..=rest.len()].iter().zip(rest).all(|(a, b)| a == b)
         })?;
-        (direction == Direction::Get || e.settable.contains(state)).then_some(e.plan)
+        (direction == Direction::Get || e.settable.contains(state)).then_some(&e.plan)
     }
 
     /// Remembers a batch just found valid (nothing for an empty or too long one).
@@ -97,7 +98,7 @@ impl BatchMemo {
         access: Access,
         settable: StateMask,
         vrs: &[u32],
-        plan: u32,
+        plan: RealPlan,
     ) {
         let Some(key) = key(access, vrs) else {
             return;
@@ -127,7 +128,13 @@ mod tests {
     #[test]
     fn a_batch_is_found_only_with_the_same_references_direction_type_and_state() {
         let mut memo = BatchMemo::default();
-        memo.remember(Direction::Set, Access::Real, STEP, &[1, 2, 3], 7);
+        memo.remember(
+            Direction::Set,
+            Access::Real,
+            STEP,
+            &[1, 2, 3],
+            RealPlan::kind(7),
+        );
         let find = |d, a, s, v: &[u32]| memo.find(d, a, s, v);
         assert_eq!(
             find(
@@ -136,7 +143,7 @@ mod tests {
                 FmuState::StepComplete,
                 &[1, 2, 3]
             ),
-            Some(7)
+            Some(&RealPlan::kind(7))
         );
         assert_eq!(
             find(
@@ -199,20 +206,20 @@ mod tests {
         let mut memo = BatchMemo::default();
         let all = StateMask::of(&[FmuState::StepComplete]);
         for r in 0..=ENTRIES as u32 {
-            memo.remember(Direction::Get, Access::Real, all, &[r], r);
+            memo.remember(Direction::Get, Access::Real, all, &[r], RealPlan::kind(r));
         }
         let state = FmuState::StepComplete;
         assert_eq!(memo.find(Direction::Get, Access::Real, state, &[0]), None);
         for r in 1..=ENTRIES as u32 {
             assert_eq!(
                 memo.find(Direction::Get, Access::Real, state, &[r]),
-                Some(r)
+                Some(&RealPlan::kind(r))
             );
         }
         let long = [5u32; MAX_BATCH + 1];
-        memo.remember(Direction::Get, Access::Real, all, &long, 9);
+        memo.remember(Direction::Get, Access::Real, all, &long, RealPlan::kind(9));
         assert_eq!(memo.find(Direction::Get, Access::Real, state, &long), None);
-        memo.remember(Direction::Get, Access::Real, all, &[], 9);
+        memo.remember(Direction::Get, Access::Real, all, &[], RealPlan::kind(9));
         assert_eq!(memo.find(Direction::Get, Access::Real, state, &[]), None);
     }
 }

@@ -13,6 +13,7 @@ use crate::codec::{fnv1a, CodecError, Frame, ReadError, StateWriter};
 use crate::error::CallError;
 use crate::logging::{to_c_string, Category, Logger};
 use crate::model::{Environment, Experiment, Log, Model};
+use crate::plan::RealPlan;
 use crate::state::{FmuState, StateMask};
 use crate::status::Status;
 use crate::variable::{Access, Variable};
@@ -356,6 +357,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetReal: every value reference is checked (once per batch that a master
     /// repeats), then the model reads the batch.
+    #[inline(always)]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<Status, CallError> {
         const F: &str = "fmi2GetReal";
         let n = vrs.len().min(values.len());
@@ -364,11 +366,11 @@ impl<M: Model> Instance<M> {
             .batches
             .find(Direction::Get, Access::Real, self.state, vrs)
         {
-            Some(plan) => plan,
+            Some(plan) => *plan,
             None => self.new_real_batch(F, Direction::Get, vrs)?,
         };
         self.model
-            .get_planned_reals(plan, vrs, values)
+            .get_planned_reals(&plan, vrs, values)
             .map_err(Self::model_error(F))?;
         Ok(Status::Ok)
     }
@@ -381,7 +383,7 @@ impl<M: Model> Instance<M> {
         function: &'static str,
         direction: Direction,
         vrs: &[u32],
-    ) -> Result<u32, CallError> {
+    ) -> Result<RealPlan, CallError> {
         let settable = match direction {
             Direction::Get => {
                 for vr in vrs {
@@ -449,18 +451,19 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetReal: every value reference is checked (once per batch that a master
     /// repeats, in each state), then the model writes the batch.
+    #[inline(always)]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<Status, CallError> {
         const F: &str = "fmi2SetReal";
         let plan = match self
             .batches
             .find(Direction::Set, Access::Real, self.state, vrs)
         {
-            Some(plan) => plan,
+            Some(plan) => *plan,
             None => self.new_real_batch(F, Direction::Set, vrs)?,
         };
         let n = vrs.len().min(values.len());
         self.model
-            .set_planned_reals(plan, &vrs[..n], &values[..n])
+            .set_planned_reals(&plan, &vrs[..n], &values[..n])
             .map_err(Self::model_error(F))?;
         Ok(Status::Ok)
     }
@@ -502,6 +505,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2DoStep.
+    #[inline(always)]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<Status, CallError> {
         if !(step > 0.0 && step.is_finite()) {
             return Err(CallError::NonPositiveStep { step });

@@ -31,6 +31,7 @@ pub mod instance;
 pub mod logging;
 pub mod model;
 pub mod parameter;
+pub mod plan;
 pub mod state;
 pub mod status;
 pub mod units;
@@ -45,6 +46,7 @@ pub use dualv_fmi2_abi as ffi;
 pub use error::CallError;
 pub use logging::Category;
 pub use model::{Environment, Experiment, Log, Model, ModelFailure};
+pub use plan::RealPlan;
 pub use state::FmuState;
 pub use status::Status;
 pub use variable::{

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use crate::codec::{StateReader, StateWriter};
 use crate::logging::{Category, Logger};
+use crate::plan::RealPlan;
 use crate::status::Status;
 use crate::variable::ModelInfo;
 
@@ -155,17 +156,18 @@ pub trait Model: Clone + Send + 'static {
     }
     /// Decodes a batch of Reals once (each a Real of [`Model::INFO`], checked): what the
     /// model would otherwise decide at every call, such as which part of its state the batch
-    /// reads. The glue keeps the answer for as long as a master repeats the batch (the same
-    /// references in the same order) and passes it to [`Model::get_planned_reals`] and
-    /// [`Model::set_planned_reals`] instead of checking each reference again. By default 0.
-    fn plan_reals(_vrs: &[u32]) -> u32 {
-        0
+    /// reads and, per value, where ([`RealPlan::coded`]). The glue keeps the plan for as
+    /// long as a master repeats the batch (the same references in the same order) and
+    /// passes it to [`Model::get_planned_reals`] and [`Model::set_planned_reals`] instead of
+    /// checking each reference again. By default [`RealPlan::NONE`].
+    fn plan_reals(_vrs: &[u32]) -> RealPlan {
+        RealPlan::NONE
     }
     /// [`Model::get_reals`] of a batch that [`Model::plan_reals`] made `plan` of. By
     /// default [`Model::get_reals`].
     fn get_planned_reals(
         &mut self,
-        _plan: u32,
+        _plan: &RealPlan,
         vrs: &[u32],
         values: &mut [f64],
     ) -> Result<(), ModelFailure> {
@@ -175,7 +177,7 @@ pub trait Model: Clone + Send + 'static {
     /// default [`Model::set_reals`].
     fn set_planned_reals(
         &mut self,
-        _plan: u32,
+        _plan: &RealPlan,
         vrs: &[u32],
         values: &[f64],
     ) -> Result<(), ModelFailure> {

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use dualv_fmi2::{
-    CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo,
+    CodecError, Environment, Experiment, Log, Model as FmiModel, ModelFailure, ModelInfo, RealPlan,
     StateReader, StateWriter,
 };
 use dualv_formats::ModelFiles;
@@ -80,6 +80,19 @@ impl Output {
     fn decode(r: u32) -> Option<(Output, usize)> {
         TABLE.get(r as usize).copied().flatten()
     }
+
+    /// The code of output `r` in a plan ([`RealPlan::coded`]): block (its place in
+    /// [`Plant::coded_output`]) times 4 plus component.
+    fn code(r: u32) -> Option<u8> {
+        let (output, i) = Output::decode(r)?;
+        let block = match output {
+            Output::Angle => 0,
+            Output::Rate => 1,
+            Output::Pose => 2,
+            Output::PoseRate => 3,
+        };
+        u8::try_from(i).ok().map(|i| block * 4 + i)
+    }
 }
 
 /// The DualVPlant model.
@@ -105,11 +118,9 @@ pub struct Plant {
 
 /// The plant's plans of a Real batch ([`FmiModel::plan_reals`]).
 mod plan {
-    /// Anything else: decided value by value.
-    pub const MIXED: u32 = 0;
-    /// Outputs only.
+    /// Outputs only, one code each ([`super::Output::code`]).
     pub const OUTPUTS: u32 = 1;
-    /// Torques (inputs) only.
+    /// Torques (inputs) only, their component as code.
     pub const TORQUES: u32 = 2;
 }
 
@@ -198,6 +209,18 @@ impl Plant {
             return Ok(());
         }
         self.build()
+    }
+
+    /// The output of code `code` ([`Output::code`]).
+    #[inline(always)]
+    fn coded_output(&self, code: u8) -> f64 {
+        let block = match code >> 2 {
+            0 => self.data.q.as_slice(),
+            1 => self.data.qdot.as_slice(),
+            2 => self.state.pose.as_slice(),
+            _ => self.state.rate.as_slice(),
+        };
+        block[usize::from(code & 3)]
     }
 
     /// The values of an output block.
@@ -299,46 +322,43 @@ impl FmiModel for Plant {
         Ok(())
     }
 
-    fn plan_reals(vrs: &[u32]) -> u32 {
-        if vrs.iter().all(|r| Output::decode(*r).is_some()) {
-            plan::OUTPUTS
-        } else if vrs.iter().all(|r| index_in(&vr::TAU, *r).is_some()) {
-            plan::TORQUES
-        } else {
-            plan::MIXED
+    fn plan_reals(vrs: &[u32]) -> RealPlan {
+        let outputs = RealPlan::coded(plan::OUTPUTS, vrs, Output::code);
+        if outputs.kind == plan::OUTPUTS {
+            return outputs;
         }
+        let torques = |r| index_in(&vr::TAU, r).and_then(|i| u8::try_from(i).ok());
+        RealPlan::coded(plan::TORQUES, vrs, torques)
     }
 
+    #[inline]
     fn get_planned_reals(
         &mut self,
-        plan: u32,
+        plan: &RealPlan,
         vrs: &[u32],
         values: &mut [f64],
     ) -> Result<(), ModelFailure> {
-        if plan != plan::OUTPUTS || !self.built {
+        if plan.kind != plan::OUTPUTS || !self.built {
             return self.get_reals(vrs, values);
         }
-        for (r, out) in vrs.iter().zip(values.iter_mut()) {
-            if let Some((output, i)) = Output::decode(*r) {
-                *out = self.output(output)[i];
-            }
+        for (code, out) in plan.codes().iter().zip(values.iter_mut()) {
+            *out = self.coded_output(*code);
         }
         Ok(())
     }
 
+    #[inline]
     fn set_planned_reals(
         &mut self,
-        plan: u32,
+        plan: &RealPlan,
         vrs: &[u32],
         values: &[f64],
     ) -> Result<(), ModelFailure> {
-        if plan != plan::TORQUES || !values.iter().all(|v| v.is_finite()) {
+        if plan.kind != plan::TORQUES || !values.iter().all(|v| v.is_finite()) {
             return self.set_reals(vrs, values);
         }
-        for (r, value) in vrs.iter().zip(values) {
-            if let Some(i) = index_in(&vr::TAU, *r) {
-                self.tau[i] = *value;
-            }
+        for (i, value) in plan.codes().iter().zip(values) {
+            self.tau[usize::from(*i)] = *value;
         }
         Ok(())
     }
@@ -407,6 +427,7 @@ impl FmiModel for Plant {
         Ok(())
     }
 
+    #[inline]
     fn do_step(&mut self, time: f64, step: f64, _log: &mut Log<'_>) -> Result<(), ModelFailure> {
         let key = (step.to_bits(), self.params.max_step.to_bits());
         let n = match self.last_substeps {

@@ -713,3 +713,36 @@ fn issue_15_a_step_of_exactly_the_most_sub_steps_is_integrated() {
         "{refused}"
     );
 }
+
+/// Issue 13: planned batches (each reference read through its plan code, the torques
+/// written through theirs) give the bits of value-by-value calls, for every output block,
+/// while the plate moves (so that no two blocks hold the same numbers).
+#[test]
+fn issue_13_planned_batches_read_and_write_what_single_calls_do() {
+    let outputs = [&vr::Q[..], &vr::QDOT, &vr::X, &vr::XDOT].concat();
+    let (out_plan, tau_plan) = (Plant::plan_reals(&outputs), Plant::plan_reals(&vr::TAU));
+    let x0 = [0.01, -0.02, 0.05];
+    let (mut planned, mut single) = (initialized(x0), initialized(x0));
+    for n in 0..100 {
+        let s = (n as f64 * 0.05).sin();
+        let tau = [2.0 * s, -1.0, 0.5 * s, 1.5];
+        planned
+            .set_planned_reals(&tau_plan, &vr::TAU, &tau)
+            .unwrap();
+        set_tau(&mut single, tau);
+        for p in [&mut planned, &mut single] {
+            step(p, n as f64 * 1e-4, 1e-4).unwrap();
+        }
+        let mut values = vec![0.0; outputs.len()];
+        planned
+            .get_planned_reals(&out_plan, &outputs, &mut values)
+            .unwrap();
+        for (r, v) in outputs.iter().zip(&values) {
+            assert_eq!(
+                v.to_bits(),
+                single.get_real(*r).unwrap().to_bits(),
+                "vr {r}, step {n}"
+            );
+        }
+    }
+}
