@@ -221,10 +221,9 @@ impl<'a> Run<'a> {
         Ok(None)
     }
 
-    /// Communication step n, from t_n to t_{n+1}, and the exchanges at t_{n+1}.
-    fn step(&mut self, n: u64) -> Result<ShortStep> {
-        let grid = &self.plan.grid;
-        let (t, next) = (grid.time(n), grid.time(n + 1));
+    /// Communication step n, from t_n = `t` to t_{n+1} = `next` (both from
+    /// [`crate::options::Grid::time`]), and the exchanges at t_{n+1}.
+    fn step(&mut self, t: f64, next: f64) -> Result<ShortStep> {
         match self.plan.algorithm {
             Algorithm::GaussSeidel => {
                 // The inputs at t_n were set at the exchange of t_n.
@@ -358,11 +357,14 @@ pub fn simulate(system: &System, options: &SimulationOptions) -> Result<Simulati
     let tick = (plan.grid.steps / 200).max(1);
     let mut stop = StopReason::StopTime;
     let mut completed = 0u64;
+    // t_n carried from one step to the next: each is computed once, as Grid::time does.
+    let mut t = plan.grid.time(0);
     for n in 0..plan.grid.steps {
-        match run.step(n) {
+        let next = plan.grid.time(n + 1);
+        match run.step(t, next) {
             Ok(None) => {}
             Ok(Some(short)) => {
-                stop = run.short_step(system, &mut result, short, plan.grid.time(n));
+                stop = run.short_step(system, &mut result, short, t);
                 break;
             }
             Err(e) => {
@@ -371,7 +373,8 @@ pub fn simulate(system: &System, options: &SimulationOptions) -> Result<Simulati
             }
         }
         completed = n + 1;
-        run.record(&mut result, plan.grid.time(completed));
+        t = next;
+        run.record(&mut result, t);
         if let Some(bar) = &progress {
             if completed % tick == 0 {
                 bar.set_position(completed);

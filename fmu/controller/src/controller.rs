@@ -624,8 +624,9 @@ impl FmiModel for ControllerFmu {
             Some(running) if evaluated => &running.committed,
             _ => self.current()?,
         };
-        for (code, out) in plan.codes().iter().zip(values.iter_mut()) {
-            *out = Self::coded_tick_real(tracker, *code);
+        let codes = plan.codes();
+        for (i, out) in values.iter_mut().enumerate().take(codes.len()) {
+            *out = Self::coded_tick_real(tracker, codes[i]);
         }
         Ok(())
     }

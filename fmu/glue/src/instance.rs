@@ -156,6 +156,7 @@ impl<M: Model> Instance<M> {
         status
     }
 
+    #[inline(always)]
     fn with_log<T>(
         &mut self,
         function: &'static str,
@@ -507,7 +508,8 @@ impl<M: Model> Instance<M> {
     /// fmi2DoStep.
     #[inline(always)]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<Status, CallError> {
-        if !(step > 0.0 && step.is_finite()) {
+        // `step > 0 && finite`, as two compares (NaN fails both).
+        if !(step > 0.0 && step < f64::INFINITY) {
             return Err(CallError::NonPositiveStep { step });
         }
         let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);

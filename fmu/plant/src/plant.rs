@@ -240,16 +240,16 @@ impl Plant {
         let dt = step / n as f64;
         let mut state = self.state;
         for k in 0..n {
-            let t = time + k as f64 * dt;
-            state =
-                rk4_step(&self.model, &mut self.data, &state, &self.tau, dt).map_err(
-                    |e| match e {
-                        ModelError::NonFinite { .. } => ModelFailure::error(format!(
-                            "at t = {t:?} s the integration diverged: {e}"
-                        )),
-                        _ => discard(t, e),
-                    },
-                )?;
+            state = rk4_step(&self.model, &mut self.data, &state, &self.tau, dt).map_err(|e| {
+                // The sub-step's start, for the message only.
+                let t = time + k as f64 * dt;
+                match e {
+                    ModelError::NonFinite { .. } => {
+                        ModelFailure::error(format!("at t = {t:?} s the integration diverged: {e}"))
+                    }
+                    _ => discard(t, e),
+                }
+            })?;
         }
         self.check_margin(&self.data)
             .map_err(|m| discard(time + step, m))?;
