@@ -141,6 +141,10 @@ pub struct PreparedRefs {
     /// For a Get: each one's declared dependencies among the inputs, `words` per
     /// reference (none for a reference that is not an output, which is then refused).
     dependencies: Vec<u64>,
+    /// With one word per reference, the word they all have, if they all have the same
+    /// (outputs that depend on the same inputs, the usual batch): one test instead of
+    /// one per reference.
+    common_dependency: Option<u64>,
 }
 
 impl PreparedRefs {
@@ -223,22 +227,29 @@ impl Feedthrough {
                 None => sets_other = true,
             }
         }
+        let dependencies: Vec<u64> = refs
+            .iter()
+            .flat_map(|&r| {
+                let at = self.output_positions.find(space, r);
+                let mask = at.and_then(|i| self.masks.get(i * self.words..(i + 1) * self.words));
+                let none = [0].repeat(self.words);
+                mask.map_or(none, <[u64]>::to_vec)
+            })
+            .collect();
+        let common_dependency = match dependencies.split_first() {
+            Some((first, rest)) if self.words == 1 && rest.iter().all(|m| m == first) => {
+                Some(*first)
+            }
+            _ => None,
+        };
         PreparedRefs {
             space,
             refs: refs.to_vec(),
             table: self.id,
             input_bits,
             sets_other,
-            dependencies: refs
-                .iter()
-                .flat_map(|&r| {
-                    let at = self.output_positions.find(space, r);
-                    let mask =
-                        at.and_then(|i| self.masks.get(i * self.words..(i + 1) * self.words));
-                    let none = [0].repeat(self.words);
-                    mask.map_or(none, <[u64]>::to_vec)
-                })
-                .collect(),
+            dependencies,
+            common_dependency,
         }
     }
 
@@ -250,8 +261,14 @@ impl Feedthrough {
         }
         self.any_set = true;
         self.set_other |= prepared.sets_other;
-        for (w, b) in self.set_inputs.iter_mut().zip(&prepared.input_bits) {
-            *w |= b;
+        match (&mut self.set_inputs[..], &prepared.input_bits[..]) {
+            // Up to 64 inputs, the usual case: one word.
+            ([w], [b]) => *w |= b,
+            (words, bits) => {
+                for (w, b) in words.iter_mut().zip(bits) {
+                    *w |= b;
+                }
+            }
         }
     }
 
@@ -268,7 +285,10 @@ impl Feedthrough {
         }
         match self.set_inputs[..] {
             // Up to 64 inputs, the usual case: one word per output.
-            [set] => prepared.dependencies.iter().all(|m| m & set != 0),
+            [set] => match prepared.common_dependency {
+                Some(m) => m & set != 0,
+                None => prepared.dependencies.iter().all(|m| m & set != 0),
+            },
             [] => false,
             _ => prepared
                 .dependencies
