@@ -123,6 +123,86 @@ fn ssp_archive_runs_like_the_ssd_beside_its_fmus() {
     assert_eq!(a.column("lag.y"), b.column("lag.y"));
 }
 
+/// Issue 15: an .ssp archive whose components are FMU folders, not .fmu archives, runs
+/// like the SSD beside its FMUs: the FMUs are loaded from the archive's extraction, which
+/// must live as long as the system (dropping it with the parsing deleted the folders).
+#[test]
+fn issue_15_an_ssp_archive_of_fmu_folders_runs_from_its_extraction() {
+    let (dir, path) = setup("feedback");
+    let pack = dir.path().join("pack");
+    std::fs::create_dir_all(&pack).unwrap();
+    std::fs::copy(&path, pack.join("SystemStructure.ssd")).unwrap();
+    std::fs::copy(dir.path().join("lag.ssv"), pack.join("lag.ssv")).unwrap();
+    common::fmu_folder(
+        &pack,
+        "LinearLag.fmu",
+        &common::lag_xml(),
+        Some("linear_lag"),
+        "LinearLag",
+    );
+    let gain_xml = common::gain_xml();
+    common::fmu_folder(
+        &pack,
+        "LinearGain.fmu",
+        &gain_xml,
+        Some("linear_gain"),
+        "LinearGain",
+    );
+    let ssp = common::zip_folder(&pack, &dir.path().join("folders.ssp"));
+    let a = simulate(
+        &System::open(&path, None).unwrap(),
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let system = System::open(&ssp, None).unwrap();
+    let b = simulate(&system, &SimulationOptions::default()).unwrap();
+    assert!(b.completed(), "{:?}", b.stop);
+    assert_eq!(a.column("lag.y"), b.column("lag.y"));
+}
+
+/// Issue 15: `pack-ssp` (write_archive) puts the SSD at the archive's root and the
+/// resources under resources/: the archive runs like the SSD beside its files, and an SSD
+/// that does not parse is refused without writing one.
+#[test]
+fn issue_15_a_written_ssp_archive_runs_like_its_ssd() {
+    let (dir, path) = setup("feedback");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let packed = text.replace("source=\"", "source=\"resources/");
+    assert_ne!(packed, text);
+    let ssd = dir.path().join("packed.ssd");
+    std::fs::write(&ssd, packed).unwrap();
+    // As the SSD reads them: beside it, under resources/.
+    std::fs::create_dir_all(dir.path().join("resources")).unwrap();
+    let resources: Vec<PathBuf> = ["LinearLag.fmu", "LinearGain.fmu", "lag.ssv"]
+        .iter()
+        .map(|f| {
+            let placed = dir.path().join("resources").join(f);
+            std::fs::copy(dir.path().join(f), &placed).unwrap();
+            placed
+        })
+        .collect();
+    let out = dir.path().join("written.ssp");
+    dualv_harness::ssp::write_archive(&ssd, &resources, &out).unwrap();
+    let a = simulate(
+        &System::open(&path, None).unwrap(),
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let b = simulate(
+        &System::open(&out, None).unwrap(),
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    assert!(b.completed(), "{:?}", b.stop);
+    assert_eq!(a.column("lag.y"), b.column("lag.y"));
+
+    let broken = dir.path().join("broken.ssd");
+    std::fs::write(&broken, "<ssd:SystemStructureDescription").unwrap();
+    let refused = dir.path().join("refused.ssp");
+    assert!(dualv_harness::ssp::write_archive(&broken, &resources, &refused).is_err());
+    assert!(!refused.exists());
+}
+
 #[test]
 fn fmu_dir_overrides_where_component_sources_are_found() {
     let (dir, _) = setup("feedback");

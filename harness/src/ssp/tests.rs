@@ -452,3 +452,51 @@ fn a_component_refuses_what_the_harness_cannot_honour() {
         "the name does not start with the binding's prefix \"b.\"",
     );
 }
+
+/// The root element's version attribute in [`ssd`].
+const ROOT_VERSION: &str = "Description version=\"1.0\"";
+
+/// Issue 15: the description's version must be SSP 1.x (or the 2017 draft libcosim reads):
+/// another is refused with the version named, the draft is read.
+#[test]
+fn issue_15_only_an_ssp_1_version_or_the_draft_is_read() {
+    let text = ssd(&format!("<ssd:Elements>{COMPONENT_A}</ssd:Elements>"));
+    for accepted in ["1.0", "1.0.1", "Draft20171219"] {
+        let with = text.replace(ROOT_VERSION, &format!("Description version=\"{accepted}\""));
+        assert_eq!(parse(&with).expect(accepted).version, accepted);
+    }
+    for refused in ["2.0", "0.9", "draft"] {
+        let with = text.replace(ROOT_VERSION, &format!("Description version=\"{refused}\""));
+        let error = parse(&with).expect_err(refused).to_string();
+        let expected = format!("version: expected an SSP 1.x version but was {refused:?}");
+        assert!(error.ends_with(&expected), "{error}");
+    }
+}
+
+/// Issue 15: a default experiment may end where it starts but not before.
+#[test]
+fn issue_15_a_default_experiment_ending_before_its_start_is_refused() {
+    let with = |start: &str, stop: &str| {
+        ssd(&format!("<ssd:Elements>{COMPONENT_A}</ssd:Elements>")).replace(
+            "</ssd:System>\n",
+            &format!(
+                "</ssd:System>\n  <ssd:DefaultExperiment startTime=\"{start}\" stopTime=\"{stop}\"/>\n"
+            ),
+        )
+    };
+    let equal = parse(&with("1.5", "1.5")).unwrap();
+    assert_eq!(
+        equal.default_experiment,
+        Some(SspDefaultExperiment {
+            start_time: Some(1.5),
+            stop_time: Some(1.5),
+        })
+    );
+    let text = with("2", "1");
+    let error = parse(&text).unwrap_err().to_string();
+    let line = line_of(&text, "<ssd:DefaultExperiment");
+    assert_eq!(
+        error,
+        format!("t.ssd: DefaultExperiment (line {line}): stopTime 1 is before startTime 2")
+    );
+}
