@@ -12,7 +12,7 @@
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use ethercrab::{MainDevice, MainDeviceConfig, PduStorage, SubDeviceState, Timeouts};
+use ethercrab::{MainDevice, MainDeviceConfig, SubDeviceState, Timeouts};
 
 use super::block_on::Executor;
 use super::dc_align::{DcAlign, Phase};
@@ -20,16 +20,12 @@ use super::group::{Exchange, OpGroup};
 use super::objects::Direction;
 use super::start::{start_up, DriveLayouts, StartError};
 use super::startup::{check_working_counter, plan, StartupPlan};
+use super::storage;
 use super::timing::BUS_SHARE;
-use super::transport::{raw_socket, Transport};
+use super::transport::{raw_socket, Returned, Transport};
 use crate::bus::{Bus, BusFault};
 use crate::config::Config;
 use crate::pdo::{RxPdo, TxPdo, DRIVES};
-
-/// Frames the PDU loop holds at once.
-const FRAMES: usize = 16;
-/// Largest frame payload [bytes] (below a 1500-byte MTU).
-const FRAME_DATA: usize = PduStorage::element_size(1100);
 
 /// How long the backend waits, and how ethercrab runs the bus.
 #[derive(Clone, Copy, Debug)]
@@ -115,7 +111,8 @@ pub struct EthercatBus {
     plan: StartupPlan,
     executor: Executor,
     pace: Pace,
-    transport: Option<JoinHandle<()>>,
+    /// The transport thread, which hands the PDU storage's handles back when it ends.
+    transport: Option<JoinHandle<Returned>>,
     health: BusHealth,
     /// With DC: the controller aligning the cycle's wake-up to the DC cycle.
     align: Option<DcAlign>,
@@ -146,14 +143,19 @@ impl EthercatBus {
         let section = config.ethercat.as_ref().ok_or(StartError::NoSection)?;
         let plan = plan(section, &config.cycle, &config.drive);
         let layouts = bus_order_layouts(config, &plan)?;
-        // One storage per bus, for the program's life: the MainDevice and the transport
-        // thread share it, and ethercrab's handles borrow it for 'static.
-        let storage: &'static PduStorage<FRAMES, FRAME_DATA> =
-            Box::leak(Box::new(PduStorage::new()));
-        let (tx, rx, pdu_loop) = storage
-            .try_split()
-            .map_err(|()| StartError::Transport("the PDU storage was split twice".into()))?;
-        let thread = transport(tx, rx).map_err(StartError::Transport)?;
+        // The MainDevice and the transport thread share a PDU storage, taken from the
+        // process's spare ones and given back when the bus is dropped.
+        let storage::Handles { tx, rx, pdu_loop } =
+            storage::take().map_err(StartError::Transport)?;
+        let thread = match transport(tx, rx) {
+            Ok(thread) => thread,
+            Err(refused) => {
+                if let Some((tx, rx)) = refused.ends {
+                    storage::give_back(tx, rx, pdu_loop);
+                }
+                return Err(StartError::Transport(refused.message));
+            }
+        };
         let mut backend = EthercatBus {
             maindevice: Some(MainDevice::new(pdu_loop, pace.timeouts, pace.maindevice)),
             group: None,
@@ -370,20 +372,22 @@ impl Bus for EthercatBus {
 impl Drop for EthercatBus {
     /// Best effort: every SubDevice back to INIT (the drives' outputs go to their safe
     /// state), also after a refused start-up; then the transport thread asked to exit and
-    /// joined.
+    /// joined, and the PDU storage given back for the next bus.
     fn drop(&mut self) {
         // The group's typestate is not needed for a broadcast: dropped first.
         self.group = None;
         if let Some(maindevice) = &self.maindevice {
             let _ = self.executor.block_on(to_init(maindevice));
         }
-        if let Some(maindevice) = self.maindevice.take() {
-            // SAFETY: the group built with this MainDevice was dropped above and nothing
-            // else holds its PDU loop; `release_all` only tells the transport to exit.
-            let _ = unsafe { maindevice.release_all() };
-        }
-        if let Some(thread) = self.transport.take() {
-            let _ = thread.join();
+        // SAFETY: the group built with this MainDevice was dropped above and is never used
+        // again; `release_all` resets the PDU loop and tells the transport to exit.
+        let pdu_loop = self.maindevice.take().map(|m| unsafe { m.release_all() });
+        let returned = self.transport.take().map(JoinHandle::join);
+        // With no frame in flight (the transport thread has ended) the storage is reused
+        // by the next bus; a transport thread that panicked keeps its handles, and the
+        // storage is not reused.
+        if let (Some(pdu_loop), Some(Ok((tx, rx)))) = (pdu_loop, returned) {
+            storage::give_back(tx, rx, pdu_loop);
         }
     }
 }

@@ -5,7 +5,8 @@
 //! With the `ethercat` feature, the backend itself: [`backend::EthercatBus`] (the `Bus` of
 //! `backend = "ethercat"`), its start-up executing the plan with ethercrab (`start`,
 //! `crab`), the group's exchange (`group`), the frames' transport (`transport`: the raw
-//! socket, or a test's emulated line) and a minimal executor (`block_on`).
+//! socket, or a test's emulated line), the process's PDU storages (`storage`) and a
+//! minimal executor (`block_on`).
 //! The CiA 402 power state machine is [`crate::cia402`]'s; the process data are
 //! [`crate::pdo`]'s, mapped one to one.
 
@@ -26,6 +27,8 @@ pub mod packet_socket;
 #[cfg(feature = "ethercat")]
 pub mod start;
 pub mod startup;
+#[cfg(feature = "ethercat")]
+pub mod storage;
 pub mod timing;
 #[cfg(feature = "ethercat")]
 pub mod transport;
@@ -42,4 +45,6 @@ pub use objects::{DataType, Direction, MappedObject, ProcessObject};
 pub use start::StartError;
 pub use startup::{check_bus, plan, Identity, StartupError, StartupPlan};
 #[cfg(feature = "ethercat")]
-pub use transport::{raw_socket, Transport};
+pub use storage::pdu_storages;
+#[cfg(feature = "ethercat")]
+pub use transport::{raw_socket, Refused, Returned, Transport};

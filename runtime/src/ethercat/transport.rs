@@ -12,9 +12,33 @@ use ethercrab::{PduRx, PduTx};
 
 use super::packet_socket::{Event, PacketSocket};
 
-/// Starts serving the PDU loop's frames; the thread ends when the PDU loop asks it to.
-pub type Transport =
-    Box<dyn FnOnce(PduTx<'static>, PduRx<'static>) -> Result<JoinHandle<()>, String> + Send>;
+/// What a transport thread hands back when it ends: the PDU loop's two ends, for the
+/// next bus of the process (see [`super::storage`]).
+pub type Returned = (PduTx<'static>, PduRx<'static>);
+
+/// A transport that could not start: why, and the two ends if it still has them.
+pub struct Refused {
+    /// What went wrong.
+    pub message: String,
+    /// The PDU loop's ends it was given, unless they were lost with it.
+    pub ends: Option<Returned>,
+}
+
+impl Refused {
+    /// A refusal that hands the ends back.
+    pub fn with_ends(message: String, tx: PduTx<'static>, rx: PduRx<'static>) -> Box<Refused> {
+        Box::new(Refused {
+            message,
+            ends: Some((tx, rx)),
+        })
+    }
+}
+
+/// Starts serving the PDU loop's frames; the thread ends when the PDU loop asks it to,
+/// and returns the two ends.
+pub type Transport = Box<
+    dyn FnOnce(PduTx<'static>, PduRx<'static>) -> Result<JoinHandle<Returned>, Box<Refused>> + Send,
+>;
 
 /// Largest Ethernet frame the bus carries (1514 bytes without FCS), with room.
 const FRAME_BUFFER: usize = 2048;
@@ -45,15 +69,30 @@ pub fn raw_socket(interface: &str, priority: i32) -> Transport {
             };
             format!("ethercat.interface {interface:?}: cannot open a raw socket: {e}{hint}")
         };
-        let socket = PacketSocket::open(&interface).map_err(hint)?;
-        let event = Event::new().map_err(|e| format!("ethercat: no eventfd: {e}"))?;
+        let socket = match PacketSocket::open(&interface) {
+            Ok(socket) => socket,
+            Err(e) => return Err(Refused::with_ends(hint(e), tx, rx)),
+        };
+        let event = match Event::new() {
+            Ok(event) => event,
+            Err(e) => {
+                let message = format!("ethercat: no eventfd: {e}");
+                return Err(Refused::with_ends(message, tx, rx));
+            }
+        };
         std::thread::Builder::new()
             .name("ethercat-tx-rx".into())
             .spawn(move || {
                 let _ = crate::rt::set_fifo(priority);
                 serve(&socket, Arc::new(EventWaker(event)), tx, rx)
             })
-            .map_err(|e| format!("ethercat: cannot start the TX/RX thread: {e}"))
+            // The ends went with the thread that could not start.
+            .map_err(|e| {
+                Box::new(Refused {
+                    message: format!("ethercat: cannot start the TX/RX thread: {e}"),
+                    ends: None,
+                })
+            })
     })
 }
 
@@ -71,15 +110,21 @@ impl Wake for EventWaker {
 }
 
 /// Sends what the PDU loop has ready, hands it what came back, waits for either; until
-/// the PDU loop asks it to exit. Allocates once, before the loop.
-fn serve(socket: &PacketSocket, event: Arc<EventWaker>, mut tx: PduTx<'_>, mut rx: PduRx<'_>) {
+/// the PDU loop asks it to exit, then returns its two ends. Allocates once, before the
+/// loop.
+fn serve(
+    socket: &PacketSocket,
+    event: Arc<EventWaker>,
+    mut tx: PduTx<'static>,
+    mut rx: PduRx<'static>,
+) -> Returned {
     let waker: Waker = event.clone().into();
     let mut buffer = vec![0u8; FRAME_BUFFER];
     loop {
         event.0.clear();
         tx.replace_waker(&waker);
         if tx.should_exit() {
-            return;
+            return (tx, rx);
         }
         while let Some(frame) = tx.next_sendable_frame() {
             // A frame that cannot be sent is never answered: its exchange times out.

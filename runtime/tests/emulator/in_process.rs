@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex};
 use std::task::{Wake, Waker};
 use std::time::Duration;
 
-use dualv_runtime::ethercat::Transport;
+use dualv_runtime::ethercat::{Refused, Transport};
 
 use super::drives::EmulatedDrives;
 use super::esc::{command, Line, AL_STATUS};
@@ -214,7 +214,7 @@ pub fn transport(served: Arc<Mutex<Served>>) -> Transport {
                 loop {
                     tx.replace_waker(&waker);
                     if tx.should_exit() {
-                        return;
+                        return (tx, rx);
                     }
                     let mut sent = false;
                     while let Some(frame) = tx.next_sendable_frame() {
@@ -233,6 +233,11 @@ pub fn transport(served: Arc<Mutex<Served>>) -> Transport {
                     }
                 }
             })
-            .map_err(|e| e.to_string())
+            .map_err(|e| {
+                Box::new(Refused {
+                    message: e.to_string(),
+                    ends: None,
+                })
+            })
     })
 }
