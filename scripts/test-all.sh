@@ -29,7 +29,7 @@ export DUALV_REQUIRE_INTEROP=1
 cargo test --workspace --quiet
 
 echo "== the EtherCAT backend's ethercrab side (feature ethercat, off in the workspace build)"
-cargo test --quiet -p dualv-runtime --features ethercat --lib --test ethercat_pdu_loop --test ethercat_coe --test ethercat_closed_loop --test ethercat_dc_lock --test ethercat_faults --test config --test ethercat_veth --test ethercat_pysoem --test ethercat_drive_over_veth
+cargo test --quiet -p dualv-runtime --features ethercat --lib --test ethercat_pdu_loop --test ethercat_coe --test ethercat_closed_loop --test ethercat_dc_lock --test ethercat_faults --test ethercat_restart --test config --test ethercat_veth --test ethercat_pysoem --test ethercat_drive_over_veth
 
 echo "== FMI interop tests (fmpy, libcosim)"
 .venv/bin/python -m pytest -q tests/interop
