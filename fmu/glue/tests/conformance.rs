@@ -4,8 +4,12 @@
 #![cfg(feature = "conformance")]
 mod common;
 
-use dualv_fmi2::conformance::{compare, parse};
+use dualv_fmi2::conformance::{check_generated_file, compare, parse, start_value_problems};
 use dualv_fmi2::xml::model_description;
+use dualv_fmi2::{
+    CodecError, Environment, Experiment, Log, Model, ModelFailure, ModelInfo, StateReader,
+    StateWriter,
+};
 
 #[test]
 fn issue_13_the_shared_reader_reads_the_writers_xml_as_the_table() {
@@ -85,4 +89,116 @@ fn issue_13_an_xml_the_reader_refuses_is_a_problem() {
         problems.len() == 1 && problems[0].contains("m/s"),
         "{problems:#?}"
     );
+}
+
+/// The test integrator, wrong on purpose as `HOW` says: 0, its gain k does not start at
+/// its declared start value; 1, its label cannot be read; 2, it does not start.
+#[derive(Clone, Debug)]
+struct Miswired<const HOW: u8>(common::Integrator);
+
+impl<const HOW: u8> Model for Miswired<HOW> {
+    const INFO: &'static ModelInfo = &common::INFO;
+
+    fn new(env: &Environment) -> Result<Self, ModelFailure> {
+        if HOW == 2 {
+            return Err(ModelFailure::error("no model today"));
+        }
+        let mut inner = common::Integrator::new(env)?;
+        if HOW == 0 {
+            inner.k = 3.0;
+        }
+        Ok(Miswired(inner))
+    }
+    fn get_real(&mut self, vr: u32) -> Result<f64, ModelFailure> {
+        self.0.get_real(vr)
+    }
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelFailure> {
+        self.0.set_real(vr, value)
+    }
+    fn get_integer(&mut self, vr: u32) -> Result<i32, ModelFailure> {
+        self.0.get_integer(vr)
+    }
+    fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelFailure> {
+        self.0.get_boolean(vr)
+    }
+    fn get_string(&mut self, vr: u32) -> Result<String, ModelFailure> {
+        if HOW == 1 {
+            return Err(ModelFailure::error("unreadable"));
+        }
+        self.0.get_string(vr)
+    }
+    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelFailure> {
+        self.0.set_string(vr, value)
+    }
+    fn exit_initialization(
+        &mut self,
+        e: &Experiment,
+        log: &mut Log<'_>,
+    ) -> Result<(), ModelFailure> {
+        self.0.exit_initialization(e, log)
+    }
+    fn do_step(&mut self, t: f64, h: f64, log: &mut Log<'_>) -> Result<(), ModelFailure> {
+        self.0.do_step(t, h, log)
+    }
+    fn write_state(&self, out: &mut StateWriter) {
+        self.0.write_state(out)
+    }
+    fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), CodecError> {
+        self.0.read_state(r)
+    }
+}
+
+fn env() -> Environment {
+    Environment {
+        instance_name: "test".into(),
+        resource_dir: None,
+    }
+}
+
+/// Issue 15: a variable that does not start at its declared start value, one that cannot
+/// be read and a model that does not start are each reported, named; the integrator as it
+/// is has no problem.
+#[test]
+fn issue_15_start_value_problems_name_what_differs() {
+    assert!(start_value_problems::<common::Integrator>(&env()).is_empty());
+    assert_eq!(
+        start_value_problems::<Miswired<0>>(&env()),
+        ["k: value differs from its start value"]
+    );
+    let unreadable = start_value_problems::<Miswired<1>>(&env());
+    assert_eq!(unreadable, ["label: unreadable"]);
+    assert_eq!(
+        start_value_problems::<Miswired<2>>(&env()),
+        ["model does not start: no model today"]
+    );
+}
+
+/// Issue 15: a committed file that matches the generated text passes; one that differs or
+/// is missing is reported with its path (with DUALV_BLESS set the file is rewritten
+/// instead, and the test checks that).
+#[test]
+fn issue_15_a_generated_file_is_checked_against_the_committed_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("modelDescription.xml");
+    std::fs::write(&path, "<a/>\n").unwrap();
+    if std::env::var_os("DUALV_BLESS").is_some() {
+        assert_eq!(check_generated_file(&path, "<b/>\n"), None);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "<b/>\n");
+        return;
+    }
+    assert_eq!(check_generated_file(&path, "<a/>\n"), None);
+    let differs = check_generated_file(&path, "<b/>\n").expect("a difference");
+    assert!(
+        differs.contains("differs from what the code generates"),
+        "{differs}"
+    );
+    assert!(differs.contains(&path.display().to_string()), "{differs}");
+    assert_eq!(
+        std::fs::read_to_string(&path).unwrap(),
+        "<a/>\n",
+        "not rewritten"
+    );
+    let missing = dir.path().join("missing.xml");
+    let unread = check_generated_file(&missing, "<a/>\n").expect("a missing file");
+    assert!(unread.starts_with("cannot read"), "{unread}");
 }
