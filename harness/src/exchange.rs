@@ -188,6 +188,19 @@ impl<T: Exchanged, L: Link> Batch<T, L> {
     }
 }
 
+impl<T, L> Batch<T, L> {
+    /// The references and the one range of slots, if the batch moves straight between
+    /// them now (see [`DirectReals`]): an ascending range without conversion, and every
+    /// slot read (Gets) or every source known (Sets).
+    fn ready_direct(&self) -> Option<(&PreparedRefs, Range<usize>)> {
+        let slots = self
+            .direct
+            .clone()
+            .filter(|r| self.all_known && !r.is_empty())?;
+        Some((&self.refs, slots))
+    }
+}
+
 impl<T: Exchanged> Batch<T, usize> {
     /// Reads the outputs into their slots.
     #[inline(always)]
@@ -291,6 +304,11 @@ impl Gets {
             && self.string.0.is_empty()
     }
 
+    /// The Real batch's [`Batch::ready_direct`], if the group reads Reals only.
+    fn ready_direct(&self) -> Option<(&PreparedRefs, Range<usize>)> {
+        self.reals_only.then(|| self.real.ready_direct())?
+    }
+
     #[inline(always)]
     fn run(&mut self, instance: &mut Instance, values: &mut Values) -> Result<()> {
         if self.reals_only {
@@ -334,6 +352,11 @@ impl Sets {
 
     fn is_empty(&self) -> bool {
         self.real.links.is_empty() && self.integer.links.is_empty() && self.boolean.links.is_empty()
+    }
+
+    /// The Real batch's [`Batch::ready_direct`], if the group writes Reals only.
+    fn ready_direct(&self) -> Option<(&PreparedRefs, Range<usize>)> {
+        self.reals_only.then(|| self.real.ready_direct())?
     }
 
     #[inline(always)]
@@ -409,25 +432,13 @@ impl Exchange {
 
     /// `group` as one direct Real transfer, if it is one now (see [`DirectReals`]).
     pub fn direct_reals(&self, group: Group) -> Option<DirectReals> {
-        let (refs, direct, get) = match group {
-            Group::FreeOutputs | Group::FedOutputs => {
-                let gets = match group {
-                    Group::FreeOutputs => &self.free_outputs,
-                    _ => &self.fed_outputs,
-                };
-                (gets.reals_only && gets.real.all_known).then_some(())?;
-                (&gets.real.refs, &gets.real.direct, true)
-            }
-            Group::FedInputs | Group::OtherInputs => {
-                let sets = match group {
-                    Group::FedInputs => &self.fed_inputs,
-                    _ => &self.other_inputs,
-                };
-                (sets.reals_only && sets.real.all_known).then_some(())?;
-                (&sets.real.refs, &sets.real.direct, false)
-            }
+        let (ready, get) = match group {
+            Group::FreeOutputs => (self.free_outputs.ready_direct(), true),
+            Group::FedOutputs => (self.fed_outputs.ready_direct(), true),
+            Group::FedInputs => (self.fed_inputs.ready_direct(), false),
+            Group::OtherInputs => (self.other_inputs.ready_direct(), false),
         };
-        let slots = direct.clone().filter(|r| !r.is_empty())?;
+        let (refs, slots) = ready?;
         Some(DirectReals {
             refs: refs.clone(),
             slots,

@@ -20,6 +20,15 @@ fn setup(ssd: &str) -> (tempfile::TempDir, PathBuf) {
     (dir, path)
 }
 
+/// The default run of the system at `path` (an SSD or an .ssp archive).
+fn run(path: &Path) -> dualv_harness::SimulationResult {
+    simulate(
+        &System::open(path, None).unwrap(),
+        &SimulationOptions::default(),
+    )
+    .unwrap()
+}
+
 fn open(ssd: &str) -> Result<System, Error> {
     let (_dir, path) = setup(ssd);
     System::open(&path, None)
@@ -110,17 +119,7 @@ fn ssp_archive_runs_like_the_ssd_beside_its_fmus() {
         std::fs::copy(dir.path().join(f), pack.join(f)).unwrap();
     }
     let ssp = common::zip_folder(&pack, &dir.path().join("feedback.ssp"));
-    let a = simulate(
-        &System::open(&path, None).unwrap(),
-        &SimulationOptions::default(),
-    )
-    .unwrap();
-    let b = simulate(
-        &System::open(&ssp, None).unwrap(),
-        &SimulationOptions::default(),
-    )
-    .unwrap();
-    assert_eq!(a.column("lag.y"), b.column("lag.y"));
+    assert_eq!(run(&path).column("lag.y"), run(&ssp).column("lag.y"));
 }
 
 /// Issue 15: an .ssp archive whose components are FMU folders, not .fmu archives, runs
@@ -149,15 +148,9 @@ fn issue_15_an_ssp_archive_of_fmu_folders_runs_from_its_extraction() {
         "LinearGain",
     );
     let ssp = common::zip_folder(&pack, &dir.path().join("folders.ssp"));
-    let a = simulate(
-        &System::open(&path, None).unwrap(),
-        &SimulationOptions::default(),
-    )
-    .unwrap();
-    let system = System::open(&ssp, None).unwrap();
-    let b = simulate(&system, &SimulationOptions::default()).unwrap();
+    let b = run(&ssp);
     assert!(b.completed(), "{:?}", b.stop);
-    assert_eq!(a.column("lag.y"), b.column("lag.y"));
+    assert_eq!(run(&path).column("lag.y"), b.column("lag.y"));
 }
 
 /// Issue 15: `pack-ssp` (write_archive) puts the SSD at the archive's root and the
@@ -183,18 +176,9 @@ fn issue_15_a_written_ssp_archive_runs_like_its_ssd() {
         .collect();
     let out = dir.path().join("written.ssp");
     dualv_harness::ssp::write_archive(&ssd, &resources, &out).unwrap();
-    let a = simulate(
-        &System::open(&path, None).unwrap(),
-        &SimulationOptions::default(),
-    )
-    .unwrap();
-    let b = simulate(
-        &System::open(&out, None).unwrap(),
-        &SimulationOptions::default(),
-    )
-    .unwrap();
+    let b = run(&out);
     assert!(b.completed(), "{:?}", b.stop);
-    assert_eq!(a.column("lag.y"), b.column("lag.y"));
+    assert_eq!(run(&path).column("lag.y"), b.column("lag.y"));
 
     let broken = dir.path().join("broken.ssd");
     std::fs::write(&broken, "<ssd:SystemStructureDescription").unwrap();
