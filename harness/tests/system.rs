@@ -29,6 +29,14 @@ fn run(path: &Path) -> dualv_harness::SimulationResult {
     .unwrap()
 }
 
+/// `dir/pack/` holding the SSD at `path` as an .ssp's SystemStructure.ssd, to fill.
+fn pack_of(dir: &Path, path: &Path) -> PathBuf {
+    let pack = dir.join("pack");
+    std::fs::create_dir_all(&pack).unwrap();
+    std::fs::copy(path, pack.join("SystemStructure.ssd")).unwrap();
+    pack
+}
+
 fn open(ssd: &str) -> Result<System, Error> {
     let (_dir, path) = setup(ssd);
     System::open(&path, None)
@@ -112,9 +120,7 @@ fn jacobi_feedback_sees_every_output_one_step_late() {
 fn ssp_archive_runs_like_the_ssd_beside_its_fmus() {
     let (dir, path) = setup("feedback");
     // An .ssp holds SystemStructure.ssd at its root, here with the FMUs beside it.
-    let pack = dir.path().join("pack");
-    std::fs::create_dir_all(&pack).unwrap();
-    std::fs::copy(&path, pack.join("SystemStructure.ssd")).unwrap();
+    let pack = pack_of(dir.path(), &path);
     for f in ["LinearLag.fmu", "LinearGain.fmu", "lag.ssv"] {
         std::fs::copy(dir.path().join(f), pack.join(f)).unwrap();
     }
@@ -128,9 +134,7 @@ fn ssp_archive_runs_like_the_ssd_beside_its_fmus() {
 #[test]
 fn issue_15_an_ssp_archive_of_fmu_folders_runs_from_its_extraction() {
     let (dir, path) = setup("feedback");
-    let pack = dir.path().join("pack");
-    std::fs::create_dir_all(&pack).unwrap();
-    std::fs::copy(&path, pack.join("SystemStructure.ssd")).unwrap();
+    let pack = pack_of(dir.path(), &path);
     std::fs::copy(dir.path().join("lag.ssv"), pack.join("lag.ssv")).unwrap();
     common::fmu_folder(
         &pack,
