@@ -170,6 +170,11 @@
 #   not a pass.
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not
 #   run and the result is 1 whichever base it starts from.
+# - fmu/glue/src/importer.rs (test support), `Drop for Slave`: the body deleted, or its
+#   `!self.c.is_null()` inverted (not killed). Either leaks the tests' FMU instance (the
+#   inverted guard also passes NULL to fmi2FreeInstance, which ignores it); nothing a
+#   test can see without a count of live instances inside the FMU, which the product's
+#   binaries should not export for the sake of their tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
