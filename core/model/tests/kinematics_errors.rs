@@ -269,3 +269,27 @@ fn issue_15_a_stretched_chain_is_refused_as_a_serial_singularity() {
         other => panic!("expected SerialSingularity, got {other:?}"),
     }
 }
+
+/// Issue 15: a non-finite input's message names which input it was, each by its own
+/// symbol, so that a sensor NaN and a bad torque read differently.
+#[test]
+fn issue_15_a_non_finite_input_is_named_by_its_symbol() {
+    use dualv_model::Input;
+    let symbols = [
+        "pose X",
+        "rate Xdot",
+        "angles q",
+        "guess",
+        "torque tau",
+        "Xddot",
+        "step",
+    ];
+    for (input, symbol) in Input::ALL.iter().zip(symbols) {
+        let message = Error::NonFinite { what: *input }.to_string();
+        assert!(message.contains(symbol), "{input:?}: {message}");
+        assert!(
+            message.ends_with("is not finite (NaN or infinite)"),
+            "{message}"
+        );
+    }
+}

@@ -317,3 +317,35 @@ proptest! {
         }
     }
 }
+
+/// Issue 15: an error that wraps a shape's or a timing's error gives it as its source (what
+/// a caller's error chain prints under it); the others have none.
+#[test]
+fn issue_15_a_wrapped_error_is_the_source() {
+    use std::error::Error as _;
+    let timing = TimingError::Blend {
+        blend: 0.4,
+        duration: 0.5,
+    };
+    let wrapped = ProgramError::Timing {
+        segment: 1,
+        label: "circle".into(),
+        source: timing,
+    };
+    let source = wrapped.source().expect("the timing error");
+    assert_eq!(source.to_string(), timing.to_string());
+    let shape = build(
+        "[[segment]]\nkind = \"shape\"\nduration = 0.5\nshape = { type = \"circle\", centre = [0.0, 0.0], radius = -1.0 }\n",
+        Timing::PROPOSED,
+    );
+    match shape {
+        Err(e @ ProgramError::Shape { .. }) => {
+            let ProgramError::Shape { source, .. } = &e else {
+                unreachable!()
+            };
+            assert_eq!(e.source().map(|s| s.to_string()), Some(source.to_string()));
+        }
+        other => panic!("expected a shape error but was {other:?}"),
+    }
+    assert!(ProgramError::Empty.source().is_none());
+}
