@@ -28,7 +28,7 @@ fn lag_fixture_parses_with_all_attributes() {
         (de.start_time, de.stop_time, de.step_size),
         (Some(0.0), Some(2.0), Some(0.01))
     );
-    assert_eq!(md.model_variables.len(), 12);
+    assert_eq!(md.model_variables.len(), 13);
     let a = md.variable("a").unwrap();
     assert_eq!(a.causality, Causality::Parameter);
     assert_eq!(a.variability, Variability::Fixed);
