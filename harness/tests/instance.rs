@@ -433,3 +433,49 @@ fn issue_15_instances_are_terminated_and_freed() {
     drop(terminated);
     assert_eq!(count(), 0);
 }
+
+/// Issue 15: an FMI call's error message carries what the FMU logged, one line each, after
+/// the call and its status; errors that come from the file system give the I/O error as
+/// their source (also under a model description that could not be read).
+#[test]
+fn issue_15_error_messages_carry_the_fmus_log_and_io_errors_their_cause() {
+    use std::error::Error as _;
+    let dir = tempfile::tempdir().unwrap();
+    let mut lag = instance(dir.path());
+    to_step_mode(&mut lag);
+    let message = lag.set_real(&[2], &[5.0]).unwrap_err().to_string();
+    let (head, log) = message
+        .split_once("; the FMU logged:\n  ")
+        .unwrap_or_else(|| panic!("no log in {message:?}"));
+    assert!(
+        head.ends_with("fmi2SetReal returned fmi2Error"),
+        "{message}"
+    );
+    assert!(log.contains("fixed after initialization"), "{message}");
+
+    let missing = dir.path().join("missing.ssd");
+    let e = dualv_harness::System::open(&missing, None).unwrap_err();
+    let io = e.source().and_then(|s| s.downcast_ref::<std::io::Error>());
+    assert_eq!(
+        io.map(|e| e.kind()),
+        Some(std::io::ErrorKind::NotFound),
+        "{e}"
+    );
+
+    // A model description read through the harness's re-export and turned into its error.
+    let e: Error = dualv_harness::ModelDescription::from_file(&missing)
+        .unwrap_err()
+        .into();
+    assert!(matches!(e, Error::Description(_)), "{e:?}");
+    let io = e.source().and_then(|s| s.downcast_ref::<std::io::Error>());
+    assert_eq!(
+        io.map(|e| e.kind()),
+        Some(std::io::ErrorKind::NotFound),
+        "{e}"
+    );
+    assert!(Error::Usage {
+        message: "m".into()
+    }
+    .source()
+    .is_none());
+}
