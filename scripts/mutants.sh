@@ -175,6 +175,15 @@
 #   inverted guard also passes NULL to fmi2FreeInstance, which ignores it); nothing a
 #   test can see without a count of live instances inside the FMU, which the product's
 #   binaries should not export for the sake of their tests.
+# - fmu/controller/src/controller.rs, the planned reads' fast paths (the --in-diff run of
+#   the 12-24 late changes): `pending_samples` -> false or any of its arms deleted (the
+#   batch then takes `pending_reals`, which reads the same sample), `get_planned_reals`'
+#   `plan.kind == plan::SAMPLE` -> `!=` or `!evaluated` -> `evaluated` (the next path or
+#   the general one answers with the same bits), its guard `Some(running) if evaluated` ->
+#   false (`current()` finds the tick evaluated and returns it without ticking again). A
+#   cost each, not a behaviour; which plan a batch gets is checked by
+#   `issue_15_each_usual_batch_gets_its_plan`, which kills `plan_reals` -> Default and
+#   its `&=` -> `|=`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -75,7 +75,7 @@ pub struct ControllerFmu {
 
 /// The controller's plans of a Real batch ([`FmiModel::plan_reals`]): the output kinds
 /// code each output as [`Output::code`], the inputs by their component.
-mod plan {
+pub(crate) mod plan {
     /// Outputs of which at least one needs the tick at the current point.
     pub const TICK: u32 = 1;
     /// Outputs that depend on time alone, q_d among them (inverse kinematics).

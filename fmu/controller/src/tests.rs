@@ -882,3 +882,21 @@ fn issue_15_the_tick_bound_counts_from_the_next_tick() {
     );
     assert_eq!(c.ticks_computed(), ticks);
 }
+
+/// Issue 13/15: each usual batch gets the plan whose fast path serves it (the slower
+/// paths give the same values, so only the plan's kind shows which one a batch takes):
+/// the measured angles, the reference sample's outputs, time-only outputs with q_d,
+/// outputs that need the tick; anything else has none.
+#[test]
+fn issue_15_each_usual_batch_gets_its_plan() {
+    use crate::controller::plan;
+    let kind = |vrs: &[u32]| ControllerFmu::plan_reals(vrs).kind;
+    assert_eq!(kind(&vr::Q), plan::INPUTS);
+    assert_eq!(kind(&[vr::X_D[0], vr::X_D[1], vr::LAMBDA]), plan::SAMPLE);
+    assert_eq!(kind(&[vr::X_D[0], vr::Q_D[2]]), plan::TIME_ONLY);
+    assert_eq!(kind(&[vr::X_D[0], vr::TAU[1]]), plan::TICK);
+    assert_eq!(kind(&[vr::TAU[0], vr::X_D[0]]), plan::TICK);
+    assert_eq!(kind(&[vr::TAU_INTERNAL]), plan::TICK);
+    assert_eq!(kind(&[vr::X_D[0], vr::Q[0]]), 0);
+    assert_eq!(kind(&[Parameter::kp.vr()]), 0);
+}
