@@ -184,6 +184,8 @@
 #   cost each, not a behaviour; which plan a batch gets is checked by
 #   `issue_15_each_usual_batch_gets_its_plan`, which kills `plan_reals` -> Default and
 #   its `&=` -> `|=`.
+# - fmu/glue/src/model.rs, the default `Model::plan_reals` -> `Default::default()`: the
+#   default plan is `RealPlan::NONE`, the same value.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -227,6 +227,11 @@ fn argument_checks() {
     f.init();
     assert_eq!(f.step(0.0, f64::NAN), ERROR);
     f.reset();
+    f.init();
+    // Issue 15: an infinite step is refused as well (`< inf` as `<=` survived).
+    assert_eq!(f.step(0.0, f64::INFINITY), ERROR);
+    assert!(last_message(&m).contains("expected communicationStepSize > 0 but was inf s"));
+    f.reset();
     // A master's t_n = n h is accepted although the running sum differs by ULPs.
     f.init();
     let h = 0.1;

@@ -117,7 +117,7 @@ pub struct Plant {
 }
 
 /// The plant's plans of a Real batch ([`FmiModel::plan_reals`]).
-mod plan {
+pub(crate) mod plan {
     /// Outputs only, one code each ([`super::Output::code`]).
     pub const OUTPUTS: u32 = 1;
     /// Torques (inputs) only, their component as code.

@@ -746,3 +746,17 @@ fn issue_13_planned_batches_read_and_write_what_single_calls_do() {
         }
     }
 }
+
+/// Issue 15: the usual batches get the plans whose fast paths serve them (the general
+/// paths give the same values, so only the kind shows which one a batch takes): outputs
+/// of every block, the torques; a batch with anything else has none.
+#[test]
+fn issue_15_each_usual_batch_gets_its_plan() {
+    use crate::plant::plan;
+    let kind = |vrs: &[u32]| Plant::plan_reals(vrs).kind;
+    assert_eq!(kind(&[&vr::Q[..], &vr::X[..2]].concat()), plan::OUTPUTS);
+    assert_eq!(kind(&[vr::QDOT[1], vr::XDOT[2]]), plan::OUTPUTS);
+    assert_eq!(kind(&vr::TAU), plan::TORQUES);
+    assert_eq!(kind(&[vr::TAU[0], vr::Q[0]]), 0);
+    assert_eq!(kind(&[X0[0].vr()]), 0);
+}
