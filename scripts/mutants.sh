@@ -186,6 +186,10 @@
 #   its `&=` -> `|=`.
 # - fmu/glue/src/model.rs, the default `Model::plan_reals` -> `Default::default()`: the
 #   default plan is `RealPlan::NONE`, the same value.
+# - harness/src/exchange.rs, `Exchange::direct_reals`, `Gets::ready_direct` and
+#   `Sets::ready_direct` -> None: the Gauss-Seidel point then runs every group through
+#   `Exchange::run`, which moves the same bits in the same calls (a cost, as the
+#   `get_stored`/`set_stored` note above).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
