@@ -190,6 +190,11 @@
 #   `Sets::ready_direct` -> None: the Gauss-Seidel point then runs every group through
 #   `Exchange::run`, which moves the same bits in the same calls (a cost, as the
 #   `get_stored`/`set_stored` note above).
+# - harness/src/instance.rs, `Feedthrough::prepare`'s common dependency word: its guard
+#   `self.words == 1 && rest...all(..)` -> false, or `==` -> `!=` (no common word is kept
+#   for one word, or one is kept for several, where `allows_prepared` never reads it):
+#   every read then tests each reference's word, with the same answer (a cost; the
+#   common word's test itself is killed by the issue 13 rule test).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
