@@ -195,6 +195,11 @@
 #   for one word, or one is kept for several, where `allows_prepared` never reads it):
 #   every read then tests each reference's word, with the same answer (a cost; the
 #   common word's test itself is killed by the issue 13 rule test).
+# - fmu/glue/src/error.rs, `CallError::status`'s arm for a model failure deleted (not
+#   killed): it makes a model's Discard outside fmi2DoStep an fmi2Error. No model of the
+#   project returns a Discard anywhere but in its step, whose own path in the glue turns it
+#   into fmi2Discard before any refusal; which status such a Discard should give is the
+#   question to settle (with a test model) before the arm can be tested.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
