@@ -189,7 +189,10 @@
 # - harness/src/exchange.rs, `Exchange::direct_reals`, `Gets::ready_direct` and
 #   `Sets::ready_direct` -> None: the Gauss-Seidel point then runs every group through
 #   `Exchange::run`, which moves the same bits in the same calls (a cost, as the
-#   `get_stored`/`set_stored` note above).
+#   `get_stored`/`set_stored` note above). Likewise `Batch::ready_direct` -> None or its
+#   `!r.is_empty()` -> `r.is_empty()` (no direct operation: ranges are never empty), and
+#   its `self.all_known && ..` -> `||`: after the exchange at t_0 every Get batch has read
+#   its slots and every source is known, so `all_known` is already true there.
 # - harness/src/instance.rs, `Feedthrough::prepare`'s common dependency word: its guard
 #   `self.words == 1 && rest...all(..)` -> false, or `==` -> `!=` (no common word is kept
 #   for one word, or one is kept for several, where `allows_prepared` never reads it):

@@ -1482,6 +1482,26 @@ mod tests {
 
     /// Inputs Real 1, 2, 3 and Integer 1; outputs Real 10 (depends on Real 1), 11 (on
     /// Real 2 and Integer 1) and 12 (on none).
+    /// Issue 15 (`set_other |= ..` -> `&=` in `note_prepared` survived): a prepared Set
+    /// that writes a variable that is not a declared input (here with an input) rules out
+    /// every read before the next step, as the per-reference Set does, and a later Set of
+    /// inputs alone does not bring the reads back.
+    #[test]
+    fn issue_15_a_prepared_set_of_a_non_input_allows_no_read_until_the_step() {
+        let mut table = table(8);
+        table.note_prepared(&table.prepare(Space::Real, &[1, 99]));
+        assert!(table.set_other);
+        let reads = table.prepare(Space::Real, &[10]);
+        assert!(!table.allows_prepared(&reads));
+        table.note_prepared(&table.prepare(Space::Real, &[1]));
+        assert!(
+            table.set_other,
+            "a later Set of inputs keeps the non-input noted"
+        );
+        assert!(!table.allows_prepared(&reads));
+        assert!(table.refusal(Space::Real, 10).is_some());
+    }
+
     fn table(id: u64) -> Feedthrough {
         let outputs = [(Space::Real, 10), (Space::Real, 11), (Space::Real, 12)];
         Feedthrough {
