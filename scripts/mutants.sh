@@ -203,6 +203,8 @@
 #   project returns a Discard anywhere but in its step, whose own path in the glue turns it
 #   into fmi2Discard before any refusal; which status such a Discard should give is the
 #   question to settle (with a test model) before the arm can be tested.
+# - harness/src/main.rs, `progress: !self.no_progress` with the `!` deleted (not killed):
+#   indicatif draws the bar only on a terminal, and no test runs the binary on one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
