@@ -187,7 +187,8 @@
 # - fmu/glue/src/model.rs, the default `Model::plan_reals` -> `Default::default()`: the
 #   default plan is `RealPlan::NONE`, the same value.
 # - harness/src/exchange.rs, `Exchange::direct_reals`, `Gets::ready_direct` and
-#   `Sets::ready_direct` -> None: the Gauss-Seidel point then runs every group through
+#   `Sets::ready_direct` -> None, and harness/src/master.rs `Run::direct_ops` -> (): the
+#   Gauss-Seidel point then runs every group through
 #   `Exchange::run`, which moves the same bits in the same calls (a cost, as the
 #   `get_stored`/`set_stored` note above). Likewise `Batch::ready_direct` -> None or its
 #   `!r.is_empty()` -> `r.is_empty()` (no direct operation: ranges are never empty), and
