@@ -480,22 +480,10 @@ impl ControllerFmu {
         Ok(())
     }
 
-    /// The output of code `code` ([`Output::code`]) as the tracker's last tick computed
-    /// it: [`ControllerFmu::tick_real`] without decoding the code first.
+    /// The output of code `code` ([`Output::code`]) as the tracker's last tick computed it.
     #[inline(always)]
     fn coded_tick_real(tracker: &Tracker, code: u8) -> f64 {
-        let o = tracker.controller().output();
-        let block = match code >> 2 {
-            0 => o.torque.as_slice(),
-            1 => o.q_desired.as_slice(),
-            2 => o.reference.pose.as_slice(),
-            3 => o.reference.velocity.as_slice(),
-            4 => o.reference.acceleration.as_slice(),
-            5 => o.pose_estimate.as_slice(),
-            6 => return o.internal_before,
-            _ => return tracker.sample().lambda,
-        };
-        block[usize::from(code & 3)]
+        Self::tick_real(tracker, Output::from_code(code))
     }
 
     /// A Real output as the tracker's last tick computed it.

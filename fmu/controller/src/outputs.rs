@@ -116,7 +116,7 @@ impl Output {
     }
 
     /// Its code in a plan ([`dualv_fmi2::RealPlan::coded`]): block times 4 plus component,
-    /// the blocks numbered as [`Output::from_code`] reads them.
+    /// the blocks numbered as in [`BLOCKS`], then tau_internal and lambda.
     pub fn code(self) -> u8 {
         let (block, i) = match self {
             Output::Torque(i) => (0, i),
@@ -134,14 +134,8 @@ impl Output {
 
     /// The output of code `code` ([`Output::code`]).
     pub fn from_code(code: u8) -> Output {
-        let i = usize::from(code & 3);
         match code >> 2 {
-            0 => Output::Torque(i),
-            1 => Output::DesiredJoint(i),
-            2 => Output::DesiredPose(i),
-            3 => Output::DesiredVelocity(i),
-            4 => Output::DesiredAcceleration(i),
-            5 => Output::PoseEstimate(i),
+            b @ 0..=5 => component(usize::from(b), usize::from(code & 3)),
             6 => Output::TauInternal,
             _ => Output::Lambda,
         }
