@@ -46,15 +46,13 @@ impl RealPlan {
     /// A plan of `kind` with `code(r)` for each of `vrs`, or [`RealPlan::NONE`] if a
     /// reference has no code or the batch is longer than [`MAX_PLANNED`].
     pub fn coded(kind: u32, vrs: &[u32], code: impl Fn(u32) -> Option<u8>) -> RealPlan {
-        let Ok(len) = u8::try_from(vrs.len()) else {
-            return RealPlan::NONE;
-        };
         if vrs.len() > MAX_PLANNED {
             return RealPlan::NONE;
         }
         let mut plan = RealPlan {
             kind,
-            len,
+            // At most MAX_PLANNED (16): fits.
+            len: vrs.len() as u8,
             codes: [0; MAX_PLANNED],
         };
         for (c, r) in plan.codes.iter_mut().zip(vrs) {
