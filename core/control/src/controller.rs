@@ -14,24 +14,31 @@ use dualv_model::{forward_kinematics, wrap_angle, Data, Error as ModelError, Joi
 use crate::config::{ConfigError, ControllerConfig, Feedforward};
 use crate::fault::Fault;
 use crate::projection::{saturate_uniformly, Projector};
-use crate::state::{ControllerState, Reference, Status, TickOutput};
+use crate::state::{ControllerState, FilterHistory, Reference, Status, TickOutput};
 use crate::state_error::SnapshotError;
-use crate::velocity_filter::FilteredDifferentiator;
+use crate::velocity_filter::RateFilter;
 
 /// The discrete-time controller. Build it once; [`Controller::tick`] does no allocation and
 /// no I/O.
+///
+/// Its runtime state is one [`ControllerState`] kept twice: a tick reads the current one and
+/// writes the other, which becomes current. The state before the last tick is then still
+/// there, and [`Controller::undo_tick`] goes back to it without a copy (the controller FMU
+/// evaluates a tick when a master reads tau, and must undo it when q is set again).
 #[derive(Clone, Debug)]
 pub struct Controller {
     model: Model,
     config: ControllerConfig,
     desired: Data,
-    position_rate: FilteredDifferentiator,
-    error_rate: FilteredDifferentiator,
-    last_pose: Pose,
-    /// Pose change over the last tick, to extrapolate the warm start of forward kinematics.
-    last_pose_step: Pose,
-    status: Status,
-    output: TickOutput,
+    /// The coefficients of both filters (velocity estimate and error rate).
+    rate_filter: RateFilter,
+    /// The state after the last tick, and the one before it (see `current`).
+    states: [ControllerState; 2],
+    /// Which of `states` is current: `states[1]` when true.
+    current: bool,
+    /// Whether the other state is the one before the last tick, which nothing has changed
+    /// since (so that [`Controller::undo_tick`] may go back to it).
+    undoable: bool,
     /// What [`Controller::prepare`] computed for the next tick's reference.
     prepared: Option<Prepared>,
 }
@@ -56,19 +63,36 @@ impl Controller {
     pub fn new(model: Model, config: ControllerConfig) -> Result<Self, ConfigError> {
         model.validate().map_err(ConfigError::Model)?;
         config.validate()?;
-        let filter = FilteredDifferentiator::new(config.velocity_cutoff, config.period);
-        Ok(Controller {
+        let state = ControllerState {
+            position_rate: FilterHistory::UNPRIMED,
+            error_rate: FilterHistory::UNPRIMED,
             last_pose: model.home_pose(),
             last_pose_step: Pose::zeros(),
+            status: Status::Idle,
+            output: TickOutput::ZERO,
+        };
+        Ok(Controller {
+            rate_filter: RateFilter::new(config.velocity_cutoff, config.period),
             model,
             config,
             desired: Data::new(),
-            position_rate: filter,
-            error_rate: filter,
-            status: Status::Idle,
-            output: TickOutput::ZERO,
+            states: [state; 2],
+            current: false,
+            undoable: false,
             prepared: None,
         })
+    }
+
+    /// The state after the last tick.
+    #[inline]
+    fn state(&self) -> &ControllerState {
+        &self.states[usize::from(self.current)]
+    }
+
+    /// The current state, to change it in place (not a tick: nothing to undo after it).
+    fn state_mut(&mut self) -> &mut ControllerState {
+        self.undoable = false;
+        &mut self.states[usize::from(self.current)]
     }
 
     /// The controller's model.
@@ -83,12 +107,12 @@ impl Controller {
 
     /// Idle, running or faulted (with the reason).
     pub fn status(&self) -> Status {
-        self.status
+        self.state().status
     }
 
     /// The fault that stopped the controller, if any.
     pub fn fault(&self) -> Option<Fault> {
-        match self.status {
+        match self.state().status {
             Status::Faulted(f) => Some(f),
             _ => None,
         }
@@ -96,16 +120,17 @@ impl Controller {
 
     /// The last tick's output (zero torque before the first tick and after a fault).
     pub fn output(&self) -> &TickOutput {
-        &self.output
+        &self.state().output
     }
 
     /// Back to idle, forgetting the filters and any fault.
     pub fn reset(&mut self) {
         self.prepared = None;
-        self.status = Status::Idle;
-        self.position_rate.reset();
-        self.error_rate.reset();
-        self.output = TickOutput::ZERO;
+        let state = self.state_mut();
+        state.status = Status::Idle;
+        state.position_rate.primed = false;
+        state.error_rate.primed = false;
+        state.output = TickOutput::ZERO;
     }
 
     /// Starts tracking from measured angles `q` [rad] with `first` the reference at the first
@@ -135,36 +160,77 @@ impl Controller {
         }
         let fk = forward_kinematics(&self.model, q, &first.pose, &self.config.fk)
             .map_err(Fault::ForwardKinematics)?;
-        self.last_pose = fk.pose;
-        self.last_pose_step = Pose::zeros();
         // The robot is assumed at rest: start the filters in steady state on the
         // current angles and error.
         let error = joint_error(&self.desired.q, q);
-        self.position_rate
-            .prime(q, &Joints::zeros(), self.config.period);
-        self.error_rate
-            .prime(&error, &Joints::zeros(), self.config.period);
-        self.status = Status::Running;
+        let period = self.config.period;
+        let state = self.state_mut();
+        state.last_pose = fk.pose;
+        state.last_pose_step = Pose::zeros();
+        state.position_rate = FilterHistory::primed_on_ramp(q, &Joints::zeros(), period);
+        state.error_rate = FilterHistory::primed_on_ramp(&error, &Joints::zeros(), period);
+        state.status = Status::Running;
         Ok(())
     }
 
     /// One control period: measured angles `q` [rad] and the reference at this tick in, the
     /// torque and monitoring values out. On a fault the controller latches, the output torque
     /// is zero and the fault is returned (and kept in [`Controller::status`]).
+    ///
+    /// A tick that faults changes nothing but the status and the torque: the filters and the
+    /// pose memory stay as before it. [`Controller::undo_tick`] can undo it.
     pub fn tick(&mut self, q: &Joints, reference: &Reference) -> Result<&TickOutput, Fault> {
-        match self.status {
-            Status::Running => {}
-            Status::Idle => return Err(Fault::NotStarted),
-            Status::Faulted(f) => return Err(f),
-        }
-        match self.compute(q, reference) {
-            Ok(()) => Ok(&self.output),
-            Err(fault) => {
-                self.status = Status::Faulted(fault);
-                self.output.torque = Joints::zeros();
-                Err(fault)
+        let prepared = self.prepared.take();
+        let (model, config, rate_filter) = (&self.model, &self.config, &self.rate_filter);
+        let desired = &mut self.desired;
+        let [first, second] = &mut self.states;
+        let (before, after) = if self.current {
+            (&*second, first)
+        } else {
+            (&*first, second)
+        };
+        let result = match before.status {
+            Status::Running => {
+                let tick = Tick {
+                    model,
+                    config,
+                    rate_filter,
+                };
+                tick.compute(desired, prepared, before, after, q, reference)
             }
+            Status::Idle => Err(Fault::NotStarted),
+            Status::Faulted(f) => Err(f),
+        };
+        if let Err(fault) = result {
+            *after = *before;
+            after.status = Status::Faulted(fault);
+            after.output.torque = Joints::zeros();
         }
+        self.current = !self.current;
+        self.undoable = true;
+        match result {
+            Ok(()) => Ok(&self.state().output),
+            Err(fault) => Err(fault),
+        }
+    }
+
+    /// Goes back to the state before the last tick, as if it had not run; `false` (and
+    /// nothing changed) when the state was changed since that tick (start, reset, restore,
+    /// an undo) or no tick ran. Costs no copy: the tick wrote its state beside the one it
+    /// read. A preparation of [`Controller::prepare`] is dropped.
+    pub fn undo_tick(&mut self) -> bool {
+        if !std::mem::take(&mut self.undoable) {
+            return false;
+        }
+        self.prepared = None;
+        self.current = !self.current;
+        true
+    }
+
+    /// The state before the last tick, while [`Controller::undo_tick`] could go back to it.
+    pub fn state_before_last_tick(&self) -> Option<&ControllerState> {
+        self.undoable
+            .then(|| &self.states[usize::from(!self.current)])
     }
 
     /// Computes what the tick for `reference` needs that does not depend on the measured
@@ -200,34 +266,7 @@ impl Controller {
 
     /// The runtime state, to resume this run later with [`Controller::restore`].
     pub fn snapshot(&self) -> ControllerState {
-        ControllerState {
-            position_rate: self.position_rate.history(),
-            error_rate: self.error_rate.history(),
-            last_pose: self.last_pose,
-            last_pose_step: self.last_pose_step,
-            status: self.status,
-            output: self.output,
-        }
-    }
-
-    /// [`Controller::snapshot`] written into `state` field by field (no temporary: this
-    /// runs before every evaluated tick of the controller FMU). The destructuring makes a
-    /// new field of [`ControllerState`] a compile error here until it is copied.
-    pub fn snapshot_into(&self, state: &mut ControllerState) {
-        let ControllerState {
-            position_rate,
-            error_rate,
-            last_pose,
-            last_pose_step,
-            status,
-            output,
-        } = state;
-        *position_rate = self.position_rate.history();
-        *error_rate = self.error_rate.history();
-        *last_pose = self.last_pose;
-        *last_pose_step = self.last_pose_step;
-        *status = self.status;
-        *output = self.output;
+        *self.state()
     }
 
     /// Puts back a state taken by [`Controller::snapshot`] of a controller built with the same
@@ -236,21 +275,34 @@ impl Controller {
     pub fn restore(&mut self, state: &ControllerState) -> Result<(), SnapshotError> {
         state.validate()?;
         self.prepared = None;
-        self.position_rate.set_history(&state.position_rate);
-        self.error_rate.set_history(&state.error_rate);
-        self.last_pose = state.last_pose;
-        self.last_pose_step = state.last_pose_step;
-        self.status = state.status;
-        self.output = state.output;
+        *self.state_mut() = *state;
         Ok(())
     }
+}
 
-    fn compute(&mut self, q: &Joints, reference: &Reference) -> Result<(), Fault> {
+/// What a tick reads besides its state: the built parts of the controller.
+struct Tick<'a> {
+    model: &'a Model,
+    config: &'a ControllerConfig,
+    rate_filter: &'a RateFilter,
+}
+
+impl Tick<'_> {
+    /// The tick of a running controller: reads `before`, writes all of `after` (unless it
+    /// faults: then the caller sets `after`).
+    #[inline]
+    fn compute(
+        &self,
+        d: &mut Data,
+        prepared: Option<Prepared>,
+        before: &ControllerState,
+        after: &mut ControllerState,
+        q: &Joints,
+        reference: &Reference,
+    ) -> Result<(), Fault> {
         check_measurement(q)?;
-        let model = &self.model;
-        let config = &self.config;
-        let d = &mut self.desired;
-        let prepared = match self.prepared.take() {
+        let (model, config) = (self.model, self.config);
+        let prepared = match prepared {
             Some(p) if p.reference == reference_bits(reference) => Some(p),
             _ => None,
         };
@@ -273,8 +325,9 @@ impl Controller {
                 });
             }
         }
-        let error_rate = self.error_rate.update(&error);
-        let qdot_estimate = self.position_rate.update(q);
+        let filter = self.rate_filter;
+        let error_rate = filter.advance(&before.error_rate, &error, &mut after.error_rate);
+        let qdot_estimate = filter.advance(&before.position_rate, q, &mut after.position_rate);
         let feedback = config.kp.component_mul(&error) + config.kd.component_mul(&error_rate);
 
         let feedforward = match &prepared {
@@ -285,11 +338,11 @@ impl Controller {
         // The measured configuration: pose for the Cartesian error, Jm for the projection.
         // Warm start extrapolated from the last two ticks: off by ~Xddot h^2 (0.1 um)
         // instead of ~Xdot h (50 um), which saves a Gauss-Newton iteration.
-        let guess = self.last_pose + self.last_pose_step;
+        let guess = before.last_pose + before.last_pose_step;
         let fk =
             forward_kinematics(model, q, &guess, &config.fk).map_err(Fault::ForwardKinematics)?;
-        self.last_pose_step = fk.pose - self.last_pose;
-        self.last_pose = fk.pose;
+        after.last_pose_step = fk.pose - before.last_pose;
+        after.last_pose = fk.pose;
 
         let raw = feedback + feedforward;
         let projector = Projector::new(&fk.jm).ok_or(Fault::Projection)?;
@@ -304,7 +357,8 @@ impl Controller {
 
         let mut cartesian_error = reference.pose - fk.pose;
         cartesian_error.z = wrap_angle(cartesian_error.z);
-        self.output = TickOutput {
+        after.status = Status::Running;
+        after.output = TickOutput {
             torque,
             feedback,
             feedforward,

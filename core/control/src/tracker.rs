@@ -125,12 +125,37 @@ impl Tracker {
         }
     }
 
-    /// [`Tracker::snapshot`] into `state`, written in place (no temporary copy of the
-    /// state: the controller FMU takes one before each evaluated tick).
-    #[inline]
-    pub fn snapshot_into(&self, state: &mut TrackerState) {
-        state.next_tick = self.next_tick;
-        self.controller.snapshot_into(&mut state.controller);
+    /// Goes back to the state before the last tick, as if it had not run (see
+    /// [`Controller::undo_tick`]: no copy); `false`, and nothing changed, when the state was
+    /// changed since (start, restore, an undo) or no tick ran. The reference sample of the
+    /// tick before is recomputed exactly as [`Tracker::tick`] computed it.
+    pub fn undo_tick(&mut self) -> bool {
+        if !self.controller.undo_tick() {
+            return false;
+        }
+        // The undone tick's sample is kept for it, which runs again next.
+        self.next_tick -= 1;
+        self.upcoming = Some((self.next_tick, self.sample));
+        self.sample = self.sample_of_last_tick();
+        true
+    }
+
+    /// The state before the last tick, while [`Tracker::undo_tick`] could go back to it: what
+    /// a snapshot taken just before that tick would have given.
+    pub fn snapshot_before_last_tick(&self) -> Option<TrackerState> {
+        self.controller
+            .state_before_last_tick()
+            .map(|controller| TrackerState {
+                next_tick: self.next_tick - 1,
+                controller: *controller,
+            })
+    }
+
+    /// The reference sample of the tick before [`Tracker::tick_index`] (of tick 0 before any).
+    fn sample_of_last_tick(&self) -> Sample {
+        let last = self.next_tick.saturating_sub(1);
+        self.program
+            .sample(last as f64 * self.controller.config().period)
     }
 
     /// Puts back a state taken by [`Tracker::snapshot`] of a tracker built with the same
@@ -141,10 +166,7 @@ impl Tracker {
         self.controller.restore(&state.controller)?;
         self.next_tick = state.next_tick;
         self.upcoming = None;
-        let last = state.next_tick.saturating_sub(1);
-        self.sample = self
-            .program
-            .sample(last as f64 * self.controller.config().period);
+        self.sample = self.sample_of_last_tick();
         Ok(())
     }
 }

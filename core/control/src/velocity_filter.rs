@@ -32,86 +32,140 @@ pub const FILTER_DAMPING: f64 = core::f64::consts::FRAC_1_SQRT_2;
 /// and on the drive they would be a latency hazard. 1e-200 rad/s is zero for any purpose.
 pub const RATE_FLOOR: f64 = 1e-200;
 
-/// A bank of four filtered differentiators, one per joint.
+/// The coefficients of the filter (from its cutoff and the sample period): what advances a
+/// [`FilterHistory`] by one sample. The controller keeps them apart from the histories, so
+/// that a tick reads the state before it and writes the state after it (see
+/// [`crate::Controller::undo_tick`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FilteredDifferentiator {
+pub(crate) struct RateFilter {
     b0: f64,
     a1: f64,
     a2: f64,
-    inputs: [Joints; 2],
-    outputs: [Joints; 2],
-    primed: bool,
+}
+
+impl RateFilter {
+    /// The coefficients for cutoff `cutoff_hz` [Hz] and samples `period` [s] apart. The
+    /// caller validates 0 < cutoff < 1/(2 period) (see [`crate::ControllerConfig::validate`]).
+    pub(crate) fn new(cutoff_hz: f64, period: f64) -> Self {
+        let wc = 2.0 * core::f64::consts::PI * cutoff_hz;
+        let k = wc / libm::tan(wc * period / 2.0);
+        let zeta = FILTER_DAMPING;
+        let a0 = k * k + 2.0 * zeta * wc * k + wc * wc;
+        RateFilter {
+            // wc^2 K / a0 rescaled by 2 / (h K) so that a ramp's slope is exact.
+            b0: 2.0 * wc * wc / (period * a0),
+            a1: 2.0 * (wc * wc - k * k) / a0,
+            a2: (k * k - 2.0 * zeta * wc * k + wc * wc) / a0,
+        }
+    }
+
+    /// Feeds the sample `x` [rad] to the filter whose history is `before` and returns the
+    /// rate estimate [rad/s], with the history after that sample written to `after`. An
+    /// unprimed history starts the filter at rest at `x`.
+    #[inline]
+    pub(crate) fn advance(
+        &self,
+        before: &FilterHistory,
+        x: &Joints,
+        after: &mut FilterHistory,
+    ) -> Joints {
+        if before.primed {
+            self.advance_primed(before, x, after)
+        } else {
+            let at_rest = FilterHistory {
+                inputs: [*x, *x],
+                outputs: [Joints::zeros(); 2],
+                primed: true,
+            };
+            self.advance_primed(&at_rest, x, after)
+        }
+    }
+
+    /// [`RateFilter::advance`] from a primed history, read in place.
+    #[inline]
+    fn advance_primed(
+        &self,
+        before: &FilterHistory,
+        x: &Joints,
+        after: &mut FilterHistory,
+    ) -> Joints {
+        let (inputs, outputs) = (&before.inputs, &before.outputs);
+        let mut y = Joints::zeros();
+        for j in 0..4 {
+            let dx = wrap_angle(x[j] - inputs[1][j]);
+            let v = self.b0 * dx - self.a1 * outputs[0][j] - self.a2 * outputs[1][j];
+            y[j] = if v.abs() < RATE_FLOOR { 0.0 } else { v };
+        }
+        after.inputs = [*x, inputs[0]];
+        after.outputs = [y, outputs[0]];
+        after.primed = true;
+        y
+    }
+}
+
+impl FilterHistory {
+    /// No sample yet: the first one starts the filter at rest at that sample.
+    pub const UNPRIMED: FilterHistory = FilterHistory {
+        inputs: [Joints::new(0.0, 0.0, 0.0, 0.0); 2],
+        outputs: [Joints::new(0.0, 0.0, 0.0, 0.0); 2],
+        primed: false,
+    };
+
+    /// The history of a filter in the steady state of a ramp through position `x` [rad] at
+    /// `rate` [rad/s], samples `period` [s] apart: a controller that starts on a moving
+    /// reference then sees no transient.
+    pub fn primed_on_ramp(x: &Joints, rate: &Joints, period: f64) -> Self {
+        FilterHistory {
+            inputs: [*x - *rate * period, *x - *rate * (2.0 * period)],
+            outputs: [*rate, *rate],
+            primed: true,
+        }
+    }
+}
+
+/// A bank of four filtered differentiators, one per joint: the coefficients with one
+/// history.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilteredDifferentiator {
+    filter: RateFilter,
+    history: FilterHistory,
 }
 
 impl FilteredDifferentiator {
     /// A filter with cutoff `cutoff_hz` [Hz] for samples `period` [s] apart. The caller
     /// validates 0 < cutoff < 1/(2 period) (see [`crate::ControllerConfig::validate`]).
     pub fn new(cutoff_hz: f64, period: f64) -> Self {
-        let wc = 2.0 * core::f64::consts::PI * cutoff_hz;
-        let k = wc / libm::tan(wc * period / 2.0);
-        let zeta = FILTER_DAMPING;
-        let a0 = k * k + 2.0 * zeta * wc * k + wc * wc;
         FilteredDifferentiator {
-            // wc^2 K / a0 rescaled by 2 / (h K) so that a ramp's slope is exact.
-            b0: 2.0 * wc * wc / (period * a0),
-            a1: 2.0 * (wc * wc - k * k) / a0,
-            a2: (k * k - 2.0 * zeta * wc * k + wc * wc) / a0,
-            inputs: [Joints::zeros(); 2],
-            outputs: [Joints::zeros(); 2],
-            primed: false,
+            filter: RateFilter::new(cutoff_hz, period),
+            history: FilterHistory::UNPRIMED,
         }
     }
 
     /// Forgets the history: the next sample starts the filter at rest at that sample.
     pub fn reset(&mut self) {
-        self.primed = false;
+        self.history.primed = false;
     }
 
     /// Starts the filter at position `x` [rad] moving at `rate` [rad/s] (steady state of a
     /// ramp), so that a controller that starts on a moving reference sees no transient.
     pub fn prime(&mut self, x: &Joints, rate: &Joints, period: f64) {
-        self.inputs = [*x - *rate * period, *x - *rate * (2.0 * period)];
-        self.outputs = [*rate, *rate];
-        self.primed = true;
+        self.history = FilterHistory::primed_on_ramp(x, rate, period);
     }
 
     /// Feeds the sample `x` [rad] and returns the rate estimate [rad/s].
     pub fn update(&mut self, x: &Joints) -> Joints {
-        if !self.primed {
-            self.inputs = [*x, *x];
-            self.outputs = [Joints::zeros(); 2];
-            self.primed = true;
-        }
-        let mut y = Joints::zeros();
-        for j in 0..4 {
-            let dx = wrap_angle(x[j] - self.inputs[1][j]);
-            let v = self.b0 * dx - self.a1 * self.outputs[0][j] - self.a2 * self.outputs[1][j];
-            y[j] = if v.abs() < RATE_FLOOR { 0.0 } else { v };
-        }
-        self.inputs = [*x, self.inputs[0]];
-        self.outputs = [y, self.outputs[0]];
-        y
+        let before = self.history;
+        self.filter.advance(&before, x, &mut self.history)
     }
 
     /// The latest estimate [rad/s].
     pub fn rate(&self) -> Joints {
-        self.outputs[0]
+        self.history.outputs[0]
     }
 
-    /// The history, for a snapshot.
-    pub(crate) fn history(&self) -> FilterHistory {
-        FilterHistory {
-            inputs: self.inputs,
-            outputs: self.outputs,
-            primed: self.primed,
-        }
-    }
-
-    /// Puts back a history taken by [`FilteredDifferentiator::history`].
-    pub(crate) fn set_history(&mut self, history: &FilterHistory) {
-        self.inputs = history.inputs;
-        self.outputs = history.outputs;
-        self.primed = history.primed;
+    /// The history: the last two inputs and outputs.
+    pub fn history(&self) -> FilterHistory {
+        self.history
     }
 }
 

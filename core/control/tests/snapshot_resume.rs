@@ -241,18 +241,62 @@ fn issue_15_invalid_snapshots_are_refused_by_validate() {
     );
 }
 
-/// The in-place snapshot (the controller FMU's undo copy before an evaluated tick) writes
-/// every field: over a state of another run, it equals the snapshot taken by value.
+/// An undone tick (the controller FMU's, when q is set again after tau was read) leaves the
+/// tracker as if it had never run: the state and sample before it, and the following ticks
+/// bit-identical to those of a run that never made it. The state it offers before the tick
+/// is the snapshot taken then.
 #[test]
-fn snapshot_into_overwrites_every_field_like_snapshot() {
+fn an_undone_tick_leaves_the_tracker_as_if_it_had_not_run() {
     let (model, mut tracker, mut robot) = setup();
-    let (_, mut other, mut other_robot) = setup();
     tracker.start(&robot.data.q).unwrap();
     run(&model, &mut tracker, &mut robot, 300);
-    other.start(&other_robot.data.q).unwrap();
-    run(&model, &mut other, &mut other_robot, 40);
-    let mut state = other.snapshot();
-    assert_ne!(state, tracker.snapshot());
-    tracker.snapshot_into(&mut state);
-    assert_eq!(state, tracker.snapshot());
+    let mut never = tracker.clone();
+    let before = tracker.snapshot();
+    let sample_before = *tracker.sample();
+    let mut wrong = robot.data.q;
+    wrong[2] += 1e-4;
+    tracker.tick(&wrong).unwrap();
+    assert_ne!(tracker.snapshot(), before);
+    assert_eq!(tracker.snapshot_before_last_tick(), Some(before));
+    assert!(tracker.undo_tick());
+    assert_eq!(tracker.snapshot(), before);
+    assert_eq!(tracker.tick_index(), before.next_tick);
+    assert_eq!(*tracker.sample(), sample_before);
+    assert!(!tracker.undo_tick(), "one undo per tick");
+    assert_eq!(tracker.snapshot_before_last_tick(), None);
+    let mut robot_never = robot.clone();
+    assert_eq!(
+        run(&model, &mut tracker, &mut robot, 50),
+        run(&model, &mut never, &mut robot_never, 50)
+    );
+    assert_eq!(tracker.snapshot(), never.snapshot());
+}
+
+/// A tick that faults can be undone like any other, and changes nothing but the status and
+/// the torque: a start, a restore or a reset since the last tick leaves nothing to undo.
+#[test]
+fn a_faulted_tick_changes_only_status_and_torque_and_can_be_undone() {
+    let (model, mut tracker, mut robot) = setup();
+    tracker.start(&robot.data.q).unwrap();
+    assert!(!tracker.undo_tick(), "nothing to undo after a start");
+    run(&model, &mut tracker, &mut robot, 100);
+    let before = tracker.snapshot();
+    let mut broken = robot.data.q;
+    broken[1] = f64::NAN;
+    assert!(tracker.tick(&broken).is_err());
+    let after = tracker.snapshot();
+    assert_eq!(
+        after.controller.status,
+        Status::Faulted(Fault::NonFiniteMeasurement { joint: 1 })
+    );
+    assert_eq!(after.controller.output.torque, Joints::zeros());
+    let mut expected = before.controller;
+    expected.status = after.controller.status;
+    expected.output.torque = Joints::zeros();
+    assert_eq!(after.controller, expected);
+    assert!(tracker.undo_tick());
+    assert_eq!(tracker.snapshot(), before);
+    tracker.tick(&robot.data.q).unwrap();
+    tracker.restore(&before).unwrap();
+    assert!(!tracker.undo_tick(), "nothing to undo after a restore");
 }

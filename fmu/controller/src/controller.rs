@@ -29,12 +29,9 @@ struct Running {
     /// as on the drive).
     committed: Tracker,
     /// Whether the tick due at the current point has been evaluated (and not yet committed
-    /// by `doStep`).
+    /// by `doStep`). It is the tracker's last tick, which [`Tracker::undo_tick`] undoes
+    /// without a copy when q is set again before the step.
     evaluated: bool,
-    /// The tracker's state before that evaluated tick, to undo it when q is set again before
-    /// the step (meaningful while `evaluated`). A fixed-size copy, written in place:
-    /// evaluating allocates nothing and copies the state once.
-    before_evaluation: TrackerState,
     /// Workspace for q_d when it is read before the tick is evaluated.
     reference_data: Data,
     /// That q_d [rad], with the index of the tick it belongs to: a master reads it one value
@@ -48,7 +45,6 @@ impl Running {
     /// Running from `tracker`, nothing evaluated.
     fn new(tracker: Tracker, fault_logged: bool) -> Self {
         Running {
-            before_evaluation: tracker.snapshot(),
             committed: tracker,
             evaluated: false,
             reference_data: Data::new(),
@@ -317,9 +313,6 @@ impl ControllerFmu {
         let due = self.running.as_ref().is_some_and(|r| self.due(r));
         let running = self.running.as_mut().ok_or_else(Self::not_ready)?;
         if due && !running.evaluated {
-            running
-                .committed
-                .snapshot_into(&mut running.before_evaluation);
             running.evaluated = true;
             // A fault latches in the tracker; it is reported when the tick is committed.
             let _ = running.committed.tick(&q);
@@ -331,11 +324,11 @@ impl ControllerFmu {
     /// Undoes the evaluated tick (the inputs it used have changed).
     fn discard_evaluation(&mut self) -> Result<(), ModelFailure> {
         if let Some(running) = self.running.as_mut() {
-            if std::mem::take(&mut running.evaluated) {
-                running
-                    .committed
-                    .restore(&running.before_evaluation)
-                    .map_err(|e| fail(format!("cannot undo the evaluated tick: {e}")))?;
+            // The evaluated tick is the tracker's last, and nothing changed its state since.
+            if std::mem::take(&mut running.evaluated) && !running.committed.undo_tick() {
+                return Err(fail(
+                    "cannot undo the evaluated tick: the controller's state changed after it",
+                ));
             }
         }
         Ok(())
@@ -801,12 +794,10 @@ impl FmiModel for ControllerFmu {
             None => out.bool(false),
             Some(r) => {
                 out.bool(true);
-                // Without the evaluated tick, which is recomputed from the saved q.
-                let state = if r.evaluated {
-                    r.before_evaluation
-                } else {
-                    r.committed.snapshot()
-                };
+                // Without the evaluated tick, which is recomputed from the saved q. It is
+                // the tracker's last tick while `evaluated` (see `discard_evaluation`).
+                let before = r.evaluated.then(|| r.committed.snapshot_before_last_tick());
+                let state = before.flatten().unwrap_or_else(|| r.committed.snapshot());
                 state.encode(out);
             }
         }

@@ -476,6 +476,62 @@ fn issue_12_tick_count_per_call_order() {
     assert_eq!(read_first, 2 * u64::from(steps) - 1);
 }
 
+/// Issue 13 (the undo without a copy): a master that reads tau before it sets q gets, at
+/// each step, the tick evaluated with the previous q on the committed history, which the
+/// new q then replaces. Compared with a copy of a set-first controller (which never undoes)
+/// asked the same question: every torque read, and the committed ticks, are the same bits.
+#[test]
+fn issue_13_a_read_first_master_reads_what_a_copy_of_a_set_first_one_computes() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let mut read_first = initialized(|_| ()).unwrap();
+    let mut set_first = initialized(|_| ()).unwrap();
+    let tau = |c: &mut ControllerFmu| c.get_real(vr::TAU[0]).unwrap().to_bits();
+    for n in 0..300 {
+        let q = wobbling_q(n);
+        // The set-first controller holds the previous q: a copy of it evaluates the tick
+        // the read-first master asks for.
+        let expected = tau(&mut set_first.clone());
+        assert_eq!(tau(&mut read_first), expected, "step {n}");
+        for c in [&mut read_first, &mut set_first] {
+            c.set_reals(&vr::Q, &q).unwrap();
+        }
+        assert_eq!(tau(&mut read_first), tau(&mut set_first), "step {n}, new q");
+        for c in [&mut read_first, &mut set_first] {
+            c.do_step(f64::from(n) * 1e-4, 1e-4, &mut Log::new(&logger))
+                .unwrap();
+        }
+    }
+}
+
+/// Issue 13: an FMU state saved after tau was read leaves out the tick that read
+/// evaluated (it is recomputed from the saved q): the same bytes as a state saved just
+/// before the read, and a copy restored from it reads the same torque.
+#[test]
+fn issue_13_a_state_saved_after_an_evaluated_tick_leaves_the_tick_out() {
+    let logger = Logger::new(None, core::ptr::null_mut(), "test", false);
+    let mut c = initialized(|_| ()).unwrap();
+    let saved = |c: &ControllerFmu| {
+        let mut w = dualv_fmi2::StateWriter::new();
+        c.write_state(&mut w);
+        w.into_bytes()
+    };
+    for n in 0..100 {
+        c.set_reals(&vr::Q, &wobbling_q(n)).unwrap();
+        c.get_real(vr::TAU[0]).unwrap();
+        c.do_step(f64::from(n) * 1e-4, 1e-4, &mut Log::new(&logger))
+            .unwrap();
+    }
+    c.set_reals(&vr::Q, &wobbling_q(100)).unwrap();
+    let before_read = saved(&c);
+    let tau = c.get_real(vr::TAU[0]).unwrap();
+    let after_read = saved(&c);
+    assert_eq!(after_read, before_read);
+    let mut copy = c.clone();
+    copy.read_state(&mut dualv_fmi2::StateReader::new(&after_read))
+        .unwrap();
+    assert_eq!(copy.get_real(vr::TAU[0]).unwrap().to_bits(), tau.to_bits());
+}
+
 /// As [`ticks_for_order`] without `twice`, through the batched calls a master makes: q in
 /// one set_reals, tau and tau_internal in one get_reals. Returns the ticks and each step's
 /// tau[1].
