@@ -25,12 +25,21 @@ pub(crate) fn perp(v: &Planar) -> Planar {
 }
 
 /// Wraps an angle to (-pi, pi].
+#[inline]
 pub fn wrap_angle(angle: f64) -> f64 {
     use core::f64::consts::PI;
-    // Most angles (joint angles, small differences) are already in range: skip the division.
+    // Most angles (joint angles, small differences) are already in range: skip the division
+    // (and, inlined, the call).
     if angle > -PI && angle <= PI {
         return angle;
     }
+    wrap_out_of_range(angle)
+}
+
+/// [`wrap_angle`] of an angle outside (-pi, pi].
+#[inline(never)]
+fn wrap_out_of_range(angle: f64) -> f64 {
+    use core::f64::consts::PI;
     let mut a = libm::remainder(angle, 2.0 * PI);
     if a <= -PI {
         a += 2.0 * PI;
