@@ -15,6 +15,8 @@ use std::ptr::NonNull;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
+use dualv_fmi2_abi::{fmi2GetRealTYPE, fmi2SetRealTYPE};
+
 use crate::binary::{self, Binary, CallbackFunctions, LogEnvironment, RawStatus, Status};
 use crate::model_description::{BaseType, Causality, ModelDescription};
 use crate::{Error, Result};
@@ -319,6 +321,17 @@ impl Feedthrough {
             refs: refs.to_vec(),
             set_inputs: self.set_inputs.clone(),
         });
+    }
+
+    /// The dynamic part as at the start of a step (nothing set), with the same table: to
+    /// try a sequence of calls on.
+    fn at_step_start(&self) -> Feedthrough {
+        Feedthrough {
+            words: self.words,
+            set_inputs: vec![0; self.words],
+            id: self.id,
+            ..Feedthrough::default()
+        }
     }
 
     fn clear(&mut self) {
@@ -956,6 +969,61 @@ impl Instance {
         // Nothing to note for the Get-after-Set rule: in stepComplete, with the lengths and
         // the type right, `set_real_prepared` takes the usual path.
         self.call_set_real(&refs.refs, values)
+    }
+
+    /// Whether the Get-after-Set rule allows these transfers of prepared Real references
+    /// (`true` for a Get), made in this order from the start of a step: what
+    /// [`Instance::get_real_prepared`] and [`Instance::set_real_prepared`] would decide at
+    /// each, in their usual case. For [`crate::proven::ProvenPoint`].
+    pub(crate) fn rule_allows_sequence<'a>(
+        &self,
+        transfers: impl IntoIterator<Item = (bool, &'a PreparedRefs)>,
+    ) -> bool {
+        let mut probe = self.feedthrough.at_step_start();
+        for (get, refs) in transfers {
+            if refs.space != Space::Real {
+                return false;
+            }
+            if !get {
+                probe.note_prepared(refs);
+            } else if !probe.allows_prepared(refs) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// In stepComplete with nothing set since the last step: where a proven point starts.
+    #[inline]
+    pub(crate) fn at_step_start(&self) -> bool {
+        self.state == InstanceState::StepComplete && !self.feedthrough.any_set
+    }
+
+    /// The component, for the calls of a proven point.
+    #[inline]
+    pub(crate) fn component(&self) -> binary::Component {
+        self.raw()
+    }
+
+    /// `fmi2GetReal` and `fmi2SetReal` of the binary, for the calls of a proven point (the
+    /// library stays loaded while this instance lives).
+    pub(crate) fn real_entry_points(&self) -> (fmi2GetRealTYPE, fmi2SetRealTYPE) {
+        let f = &self.binary.functions;
+        (f.get_real, f.set_real)
+    }
+
+    /// Records a Set of a proven point for the Get-after-Set rule, as
+    /// [`Instance::set_real_prepared`] does.
+    #[inline]
+    pub(crate) fn note_proven_set(&mut self, refs: &PreparedRefs) {
+        self.feedthrough.note_prepared(refs);
+    }
+
+    /// The result of a call of a proven point that did not return fmi2OK, as the checked
+    /// calls decide it (Warning is fine; Error and Fatal move the instance to that state).
+    #[cold]
+    pub(crate) fn proven_status(&mut self, function: &'static str, raw: RawStatus) -> Result<()> {
+        self.check(function, raw).map(drop)
     }
 
     /// That prepared references are of the function's base type.

@@ -16,6 +16,7 @@ pub mod model_description;
 pub mod options;
 pub mod order;
 pub mod plan;
+mod proven;
 pub mod result;
 pub mod ssp;
 mod status;

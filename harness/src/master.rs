@@ -27,6 +27,7 @@ use crate::instance::{Instance, InstanceState, StepOutcome};
 use crate::model_description::{BaseType, Value};
 use crate::options::{Algorithm, SimulationOptions};
 use crate::plan::Plan;
+use crate::proven::ProvenPoint;
 use crate::result::{SimulationResult, StopReason};
 use crate::system::{System, SystemComponent};
 use crate::{Error, Result};
@@ -104,6 +105,9 @@ struct Run<'a> {
     /// left out (see [`Exchange::run`]): all [`PointOp::General`] up to the exchange at
     /// t_0, then [`PointOp::Direct`] where a group allows it (see [`Run::direct_ops`]).
     gauss_seidel: Vec<PointOp>,
+    /// [`Run::gauss_seidel`] with the Get-after-Set rule proved for it, when every
+    /// operation is direct (see [`ProvenPoint`]).
+    proven: Option<ProvenPoint>,
     values: Values,
     /// The recorded columns' slots, numbers and strings.
     number_slots: Vec<usize>,
@@ -134,6 +138,7 @@ impl<'a> Run<'a> {
             input,
             exchanges: exchanges.map(|(c, i)| Exchange::new(c, i)).collect(),
             gauss_seidel: Vec::new(),
+            proven: None,
             instances,
             values: Values::new(plan.slots, &plan.initial),
             number_slots: slots_of(false),
@@ -153,6 +158,7 @@ impl<'a> Run<'a> {
         if plan.algorithm == Algorithm::GaussSeidel {
             run.gauss_seidel_point()?;
             run.direct_ops();
+            run.proven = run.prove_point();
         }
         Ok(run)
     }
@@ -191,7 +197,21 @@ impl<'a> Run<'a> {
         }
     }
 
+    /// [`Run::gauss_seidel`] proved once, if it can be (see [`ProvenPoint::prove`]).
+    fn prove_point(&self) -> Option<ProvenPoint> {
+        let ops = self.gauss_seidel.iter().map(|op| match op {
+            PointOp::Direct { k, reals } => (*k, Some(reals)),
+            PointOp::General { k, .. } => (*k, None),
+        });
+        ProvenPoint::prove(ops, &self.instances, self.values.numbers.len())
+    }
+
     fn gauss_seidel_point(&mut self) -> Result<()> {
+        if let Some(proven) = &self.proven {
+            if proven.run(&mut self.instances, &mut self.values.numbers)? {
+                return Ok(());
+            }
+        }
         for op in &self.gauss_seidel {
             match op {
                 PointOp::Direct { k, reals } => {
