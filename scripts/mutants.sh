@@ -24,9 +24,10 @@
 # - core/control/src/projection.rs, saturate_uniformly: `peak > limit` -> `peak >= limit`.
 #   At peak == limit the scale is limit / peak = 1 exactly, so tau *= 1.0 changes no bit
 #   and 1.0 is returned either way.
-# - core/control/src/velocity_filter.rs, update: `v.abs() < RATE_FLOOR` -> `<=`. Differs
-#   only for |v| == 1e-200 exactly, which either way is set to or left at a value that is
-#   zero for any purpose (the floor's point is to avoid subnormals, 1e-200 is not one).
+# - core/control/src/velocity_filter.rs, advance_primed (`update` before the 12-24 night):
+#   `v.abs() < RATE_FLOOR` -> `<=`. Differs only for |v| == 1e-200 exactly, which either way
+#   is set to or left at a value that is zero for any purpose (the floor's point is to
+#   avoid subnormals, 1e-200 is not one).
 # - core/control/src/tracker.rs, Tracker::tick and Tracker::upcoming: the six mutants of the
 #   guards `tick == self.next_tick` and `t == tick` (to true, to false, == to !=). The
 #   cached upcoming sample, when present, always belongs to the next tick (upcoming() stores
@@ -206,6 +207,11 @@
 #   question to settle (with a test model) before the arm can be tested.
 # - harness/src/main.rs, `progress: !self.no_progress` with the `!` deleted (not killed):
 #   indicatif draws the bar only on a terminal, and no test runs the binary on one.
+# Found by the --in-diff runs of the 12-24 night:
+# - harness/src/master.rs, `Run::prove_point` -> None: no proven point, so every point runs
+#   the checked loop, which makes the same calls in the same order and moves the same bits
+#   (a cost: the master's 449 instructions per step become 582, scripts/fmi-overhead.sh).
+#   The proof and the proven loop are killed by the tests in harness/src/proven.rs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -1514,6 +1514,34 @@ mod tests {
         assert_eq!(allowed, [false, true, true, false]);
     }
 
+    /// Issue 13 (the proven point's probe, `Feedthrough::at_step_start`, with its word count
+    /// deleted survived: one-word tables do not read it): past 64 inputs too, the probe
+    /// answers every prepared read as the table it was taken from does after the same Sets.
+    #[test]
+    fn issue_13_the_probe_of_a_wide_table_answers_as_the_table() {
+        let sets: [&[u32]; 3] = [&[3], &[66], &[10]];
+        let gets: [&[u32]; 6] = [&[100], &[101], &[102], &[103], &[100, 101], &[100, 102]];
+        for subset in 0..1u32 << sets.len() {
+            let mut table = wide_table(5);
+            let mut probe = table.at_step_start();
+            for (i, refs) in sets.iter().enumerate() {
+                if subset & 1 << i != 0 {
+                    let p = table.prepare(Space::Real, refs);
+                    table.note_prepared(&p);
+                    probe.note_prepared(&p);
+                }
+            }
+            for refs in gets {
+                let p = table.prepare(Space::Real, refs);
+                assert_eq!(
+                    probe.allows_prepared(&p),
+                    table.allows_prepared(&p),
+                    "{refs:?} after {subset:b}"
+                );
+            }
+        }
+    }
+
     /// Issue 15 (`allows_prepared`'s arm for a table without inputs survived): after a Set
     /// that noted no input, the fast path of a table without inputs allows nothing, as the
     /// per-reference check does not.
