@@ -429,7 +429,7 @@ const SETTABLE: [InstanceState; 3] = [
 ];
 
 /// fmi2OK as returned across the ABI.
-const RAW_OK: RawStatus = 0;
+pub(crate) const RAW_OK: RawStatus = 0;
 
 /// How many of an instance's latest log messages are kept for error reports.
 const KEPT_MESSAGES: usize = 64;
@@ -754,7 +754,7 @@ impl Instance {
     /// [`Instance::check`] for a caller that needs no status: fmi2OK, the status of nearly
     /// every call, is decided inline.
     #[inline]
-    fn check_ok(&mut self, function: &'static str, raw: RawStatus) -> Result<()> {
+    pub(crate) fn check_ok(&mut self, function: &'static str, raw: RawStatus) -> Result<()> {
         if raw == RAW_OK {
             return Ok(());
         }
@@ -1017,13 +1017,6 @@ impl Instance {
     #[inline]
     pub(crate) fn note_proven_set(&mut self, refs: &PreparedRefs) {
         self.feedthrough.note_prepared(refs);
-    }
-
-    /// The result of a call of a proven point that did not return fmi2OK, as the checked
-    /// calls decide it (Warning is fine; Error and Fatal move the instance to that state).
-    #[cold]
-    pub(crate) fn proven_status(&mut self, function: &'static str, raw: RawStatus) -> Result<()> {
-        self.check(function, raw).map(drop)
     }
 
     /// That prepared references are of the function's base type.

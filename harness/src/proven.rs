@@ -16,13 +16,10 @@ use std::ops::Range;
 
 use dualv_fmi2_abi::{fmi2GetRealTYPE, fmi2SetRealTYPE};
 
-use crate::binary::{Component, RawStatus};
+use crate::binary::Component;
 use crate::exchange::DirectReals;
-use crate::instance::{Instance, PreparedRefs};
+use crate::instance::{Instance, PreparedRefs, RAW_OK};
 use crate::Result;
-
-/// `fmi2OK`.
-const RAW_OK: RawStatus = 0;
 
 /// The entry point of one transfer.
 #[derive(Clone, Copy)]
@@ -142,7 +139,7 @@ impl ProvenPoint {
                     Call::Get(_) => "fmi2GetReal",
                     Call::Set(_) => "fmi2SetReal",
                 };
-                instance.proven_status(function, status)?;
+                instance.check_ok(function, status)?;
             }
         }
         Ok(true)

@@ -162,11 +162,6 @@ impl FilteredDifferentiator {
     pub fn rate(&self) -> Joints {
         self.history.outputs[0]
     }
-
-    /// The history: the last two inputs and outputs.
-    pub fn history(&self) -> FilterHistory {
-        self.history
-    }
 }
 
 #[cfg(test)]
