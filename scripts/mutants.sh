@@ -210,8 +210,15 @@
 # Found by the --in-diff runs of the 12-24 night:
 # - harness/src/master.rs, `Run::prove_point` -> None: no proven point, so every point runs
 #   the checked loop, which makes the same calls in the same order and moves the same bits
-#   (a cost: the master's 449 instructions per step become 582, scripts/fmi-overhead.sh).
+#   (a cost: the master's 451 instructions per step become 582, scripts/fmi-overhead.sh).
 #   The proof and the proven loop are killed by the tests in harness/src/proven.rs.
+# - core/control/src/controller.rs, `Tick::compute`'s guard `p.reference ==
+#   reference_bits(reference)` -> false (the full control run of the night): the tick never
+#   uses a preparation of `Controller::prepare` and computes its reference part itself,
+#   with the same bits (what `a_prepared_tick_is_bit_identical_to_an_unprepared_one`
+#   asserts); the preparation's point is that the runtime does it after sending the torque,
+#   a cost. Its `!=` twin is killed: a preparation used for another reference gives wrong
+#   bits (`a_tick_with_another_reference_ignores_the_preparation`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
