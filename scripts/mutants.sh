@@ -29,9 +29,11 @@
 #   is set to or left at a value that is zero for any purpose (the floor's point is to
 #   avoid subnormals, 1e-200 is not one).
 # - core/control/src/tracker.rs, Tracker::tick and Tracker::upcoming: the six mutants of the
-#   guards `tick == self.next_tick` and `t == tick` (to true, to false, == to !=). The
+#   guards `tick == self.next_tick` and `t == tick` (to true, to false, == to !=), and
+#   upcoming()'s `!matches!(..)` with the `!` deleted (the full control run of the night). The
 #   cached upcoming sample, when present, always belongs to the next tick (upcoming() stores
-#   it under next_tick, tick() takes it before advancing, start() and restore() clear it),
+#   it under next_tick, tick() takes it before advancing, start() and restore() clear it,
+#   undo_tick() stores the undone tick's sample under the index it steps back to),
 #   and Program::sample is a pure function of t, so sampling again gives the same bits: the
 #   guards only spare a second evaluation of the program, a cost, not a behaviour.
 # - core/trajectory/src/feasibility.rs, state_is_constant -> false: it only lets assess()
