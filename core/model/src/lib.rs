@@ -1,7 +1,8 @@
 //! Model of the Dual-V, a planar 3-dof parallel manipulator with four actuated RRR chains
 //! (one actuator more than its degrees of freedom).
 //!
-//! - [`params`]: the parameter set ([`Model`]) and its validation (files: `dualv-formats`).
+//! - [`params`]: the parameter set ([`Model`]) (files: `dualv-formats`); [`validation`]: its
+//!   checks, every value physical and the home pose reachable.
 //! - [`kinematics`]: inverse kinematics, Jm and Jmdot Xdot, forward kinematics from four
 //!   measured angles, singularity margins.
 //! - [`dynamics`]: the exact rigid-body model and the paper's model, eq. (1)-(3).
@@ -32,6 +33,7 @@ pub mod simulation;
 pub mod spd;
 pub mod tolerances;
 pub mod types;
+pub mod validation;
 
 pub use data::{ChainState, Data};
 pub use error::{Error, Input, ParamField, Requirement};
