@@ -974,7 +974,7 @@ impl Instance {
     /// Whether the Get-after-Set rule allows these transfers of prepared Real references
     /// (`true` for a Get), made in this order from the start of a step: what
     /// [`Instance::get_real_prepared`] and [`Instance::set_real_prepared`] would decide at
-    /// each, in their usual case. For [`crate::proven::ProvenPoint`].
+    /// each, in their usual case. For the proven point of `proven.rs`.
     pub(crate) fn rule_allows_sequence<'a>(
         &self,
         transfers: impl IntoIterator<Item = (bool, &'a PreparedRefs)>,

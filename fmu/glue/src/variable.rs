@@ -377,12 +377,6 @@ impl ModelInfo {
             })
             .collect()
     }
-
-    /// The GUID: a hash of the whole interface, so that it changes whenever the variables,
-    /// types or identity change and an importer never pairs an XML with the wrong binary.
-    pub fn guid(&self) -> String {
-        crate::xml::guid(self)
-    }
 }
 
 /// Position of value reference `r` in `block` (the references of an array variable's

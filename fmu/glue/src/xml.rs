@@ -259,6 +259,16 @@ fn render(info: &ModelInfo, guid: &str) -> String {
     x
 }
 
+impl ModelInfo {
+    /// The GUID: a hash of the whole interface, so that it changes whenever the variables,
+    /// types or identity change and an importer never pairs an XML with the wrong binary
+    /// ([`guid`]). Beside the XML it hashes, so that `variable` does not import `xml`,
+    /// which imports it.
+    pub fn guid(&self) -> String {
+        guid(self)
+    }
+}
+
 /// The GUID: a 128-bit hash of the XML with a placeholder GUID, in the usual braces form.
 pub fn guid(info: &ModelInfo) -> String {
     let text = render(info, GUID_PLACEHOLDER);
