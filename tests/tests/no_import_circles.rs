@@ -1,0 +1,192 @@
+//! Issue 13's rule "no circle of imports inside a crate": in every crate of the workspace,
+//! the top-level modules (`src/<name>.rs` or `src/<name>/`) that one names through a
+//! `crate::<name>` path form no cycle. Comments and doc comments do not count (a doc link
+//! is no import), nor does test code (after `#[cfg(test)]` in a file, or a `tests` folder
+//! inside `src`).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// The source folders of the workspace's crates, from the root.
+const CRATES: [&str; 15] = [
+    "core/codec/src",
+    "core/model/src",
+    "core/trajectory/src",
+    "core/control/src",
+    "formats/src",
+    "fmu/abi/src",
+    "fmu/description/src",
+    "fmu/glue/src",
+    "fmu/plant/src",
+    "fmu/controller/src",
+    "fmu/pack/src",
+    "harness/src",
+    "tests/src",
+    "verification/src",
+    "runtime/src",
+];
+
+/// Crates with a known circle, and why it is left: the test fails once it is gone, so that
+/// the exception goes with it.
+const KNOWN: [(&str, &str); 1] = [(
+    "runtime/src",
+    "config holds the [ethercat] section (ethercat::EthercatConfig), and ethercat checks it \
+     with config's helpers and builds its backend from the whole Config: breaking it means \
+     an ethercat backend built from its own section and the drives, a change of its own",
+)];
+
+/// Where one module names another: the file and the line.
+type Edges = BTreeMap<String, BTreeMap<String, (PathBuf, usize)>>;
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            if path.file_name().is_some_and(|n| n != "tests") {
+                rust_files(&path, out);
+            }
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// The `crate::<name>` paths of non-test, non-comment code in `text`, with their line.
+fn crate_paths(text: &str) -> Vec<(String, usize)> {
+    let mut found = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let code = line.trim_start();
+        if code.starts_with("#[cfg(test)]") {
+            break;
+        }
+        if code.starts_with("//") {
+            continue;
+        }
+        let code = code.split("//").next().unwrap_or("");
+        for (at, _) in code.match_indices("crate::") {
+            let rest = &code[at + "crate::".len()..];
+            let name: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            let is_module = name.chars().next().is_some_and(|c| c.is_ascii_lowercase());
+            if is_module {
+                found.push((name, n + 1));
+            }
+        }
+    }
+    found
+}
+
+/// The module graph of the crate whose sources are in `src`.
+fn module_edges(src: &Path) -> Edges {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    let mut edges = Edges::new();
+    for file in files {
+        let relative = file.strip_prefix(src).unwrap();
+        let first = relative.components().next().unwrap().as_os_str();
+        let module = Path::new(first)
+            .file_stem()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        let text = std::fs::read_to_string(&file).unwrap();
+        for (target, line) in crate_paths(&text) {
+            if target != module {
+                let from = edges.entry(module.clone()).or_default();
+                from.entry(target).or_insert((file.clone(), line));
+            }
+        }
+    }
+    edges
+}
+
+/// A cycle of `edges`, as the modules in order (the first repeated at the end).
+fn find_cycle(edges: &Edges) -> Option<Vec<String>> {
+    fn visit(
+        node: &str,
+        edges: &Edges,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(at) = path.iter().position(|m| m == node) {
+            let mut cycle = path[at..].to_vec();
+            cycle.push(node.to_string());
+            return Some(cycle);
+        }
+        if done.contains(node) {
+            return None;
+        }
+        path.push(node.to_string());
+        for next in edges.get(node).into_iter().flat_map(|e| e.keys()) {
+            if let Some(cycle) = visit(next, edges, path, done) {
+                return Some(cycle);
+            }
+        }
+        path.pop();
+        done.insert(node.to_string());
+        None
+    }
+    let mut done = BTreeSet::new();
+    edges
+        .keys()
+        .find_map(|node| visit(node, edges, &mut Vec::new(), &mut done))
+}
+
+#[test]
+fn issue_13_no_crate_has_a_circle_of_imports() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut circles = Vec::new();
+    for krate in CRATES {
+        let src = root.join(krate);
+        assert!(src.is_dir(), "{} is not a folder", src.display());
+        let edges = module_edges(&src);
+        let known = KNOWN.iter().find(|(k, _)| *k == krate);
+        if let Some((_, why)) = known {
+            assert!(
+                find_cycle(&edges).is_some(),
+                "{krate} has no circle any more: remove it from KNOWN ({why})"
+            );
+            continue;
+        }
+        if let Some(cycle) = find_cycle(&edges) {
+            let steps: Vec<String> = cycle
+                .windows(2)
+                .map(|w| {
+                    let (file, line) = &edges[&w[0]][&w[1]];
+                    format!("{} -> {} ({}:{line})", w[0], w[1], file.display())
+                })
+                .collect();
+            circles.push(format!("{krate}: {}", steps.join(", ")));
+        }
+    }
+    assert!(
+        circles.is_empty(),
+        "circles of imports:\n{}",
+        circles.join("\n")
+    );
+}
+
+/// The scan itself: a `crate::` path in code counts, in a comment or in test code not.
+#[test]
+fn the_scan_counts_code_only() {
+    let text = "use crate::a::X;\n/// [`crate::b::Y`]\nlet z = crate::c::f(); // crate::d\n#[cfg(test)]\nuse crate::e;\n";
+    let names: Vec<String> = crate_paths(text).into_iter().map(|(n, _)| n).collect();
+    assert_eq!(names, ["a", "c"]);
+    let mut edges = Edges::new();
+    let at = (PathBuf::from("x.rs"), 1);
+    edges
+        .entry("a".into())
+        .or_default()
+        .insert("b".into(), at.clone());
+    assert_eq!(find_cycle(&edges), None);
+    edges.entry("b".into()).or_default().insert("a".into(), at);
+    assert_eq!(
+        find_cycle(&edges),
+        Some(vec!["a".into(), "b".into(), "a".into()])
+    );
+}
