@@ -68,29 +68,32 @@ impl Model {
 }
 
 fn positive(value: f64, field: ParamField, chain: Option<usize>) -> Result<(), Error> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidParameter {
-            field,
-            chain,
-            value,
-            requirement: Requirement::Positive,
-        })
-    }
+    let ok = value.is_finite() && value > 0.0;
+    require(ok, value, field, chain, Requirement::Positive)
 }
 
 fn non_negative(value: f64, field: ParamField, chain: Option<usize>) -> Result<(), Error> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidParameter {
-            field,
-            chain,
-            value,
-            requirement: Requirement::NonNegative,
-        })
+    let ok = value.is_finite() && value >= 0.0;
+    require(ok, value, field, chain, Requirement::NonNegative)
+}
+
+/// `Ok` if `ok`, else the error naming `field` of `chain`, its `value` and `requirement`.
+fn require(
+    ok: bool,
+    value: f64,
+    field: ParamField,
+    chain: Option<usize>,
+    requirement: Requirement,
+) -> Result<(), Error> {
+    if ok {
+        return Ok(());
     }
+    Err(Error::InvalidParameter {
+        field,
+        chain,
+        value,
+        requirement,
+    })
 }
 
 fn finite_all(values: &[f64], field: ParamField, chain: Option<usize>) -> Result<(), Error> {
