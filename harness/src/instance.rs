@@ -1473,14 +1473,17 @@ mod tests {
         }
     }
 
+    /// Sets of [`wide_table`]'s inputs on both sides of bit 64, and reads of its outputs.
+    const WIDE_SETS: [&[u32]; 3] = [&[3], &[66], &[10]];
+    const WIDE_GETS: [&[u32]; 6] = [&[100], &[101], &[102], &[103], &[100, 101], &[100, 102]];
+
     /// Issue 15 (the general arm of `allows_prepared`, for more than 64 inputs, and the mask
     /// bounds of `allows` and `refusal` survived all their mutants: every table had one
     /// word): with inputs on both sides of bit 64, prepared references are allowed exactly
     /// when the per-reference check allows them, and refused by `refusal` when not.
     #[test]
     fn issue_15_prepared_references_follow_the_rule_past_64_inputs() {
-        let sets: [&[u32]; 3] = [&[3], &[66], &[10]];
-        let gets: [&[u32]; 6] = [&[100], &[101], &[102], &[103], &[100, 101], &[100, 102]];
+        let (sets, gets) = (WIDE_SETS, WIDE_GETS);
         for subset in 1..1u32 << sets.len() {
             let mut table = wide_table(5);
             for (i, refs) in sets.iter().enumerate() {
@@ -1512,8 +1515,7 @@ mod tests {
     /// answers every prepared read as the table it was taken from does after the same Sets.
     #[test]
     fn issue_13_the_probe_of_a_wide_table_answers_as_the_table() {
-        let sets: [&[u32]; 3] = [&[3], &[66], &[10]];
-        let gets: [&[u32]; 6] = [&[100], &[101], &[102], &[103], &[100, 101], &[100, 102]];
+        let (sets, gets) = (WIDE_SETS, WIDE_GETS);
         for subset in 0..1u32 << sets.len() {
             let mut table = wide_table(5);
             let mut probe = table.at_step_start();
