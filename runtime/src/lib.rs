@@ -4,7 +4,8 @@
 //!
 //! - [`cia402`]: the power state machine as pure functions; [`pdo`]: the process data;
 //!   [`bus`]: the interface every backend implements.
-//! - [`config`]: the TOML configuration; [`units`]: counts and per mille to rad and N m;
+//! - [`config`]: the TOML configuration, over [`sections`] (`[cycle]` and the drives, which
+//!   the backends' own sections build on); [`units`]: counts and per mille to rad and N m;
 //!   [`setup`]: the tracker from the config.
 //! - [`cycle`]: the loop and its decisions; [`clock`]: monotonic or virtual time;
 //!   [`baseline`]: the cycle running a fixed workload (the machine's part of its timing).
@@ -26,6 +27,7 @@ pub mod fmu;
 pub mod host;
 pub mod pdo;
 pub mod rt;
+pub mod sections;
 pub mod session;
 pub mod setup;
 pub mod sim;

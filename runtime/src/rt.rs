@@ -7,7 +7,7 @@ use nix::sched::{sched_setaffinity, CpuSet};
 use nix::sys::mman::{mlockall, MlockAllFlags};
 use nix::unistd::Pid;
 
-use crate::config::CycleConfig;
+use crate::sections::CycleConfig;
 
 /// Bytes of stack touched before the first cycle, so that the cycle never faults a stack
 /// page in (with memory locked, the pages then stay).

@@ -165,7 +165,12 @@ impl Backend {
             }
             #[cfg(feature = "ethercat")]
             "ethercat" => Ok(Backend::Ethercat(Box::new(
-                crate::ethercat::EthercatBus::open(config).map_err(|e| e.to_string())?,
+                crate::ethercat::EthercatBus::open(
+                    config
+                        .bus_setup()
+                        .ok_or_else(|| crate::ethercat::StartError::NoSection.to_string())?,
+                )
+                .map_err(|e| e.to_string())?,
             ))),
             _ => Ok(Backend::Fmu(Box::new(crate::fmu::FmuBus::open(
                 config, start,

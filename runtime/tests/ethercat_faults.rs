@@ -248,7 +248,12 @@ fn lost_frames_make_stale_cycles_bounded_by_the_exchange_timeout() {
     let mut pace = pace();
     // Far above an in-process exchange (microseconds), short enough for ten losses.
     pace.exchange = Duration::from_millis(200);
-    let bus = EthercatBus::start(&config, transport(served.clone()), pace).expect("OP");
+    let bus = EthercatBus::start(
+        config.bus_setup().expect("[ethercat]"),
+        transport(served.clone()),
+        pace,
+    )
+    .expect("OP");
     let run = run_virtual(&config, program, bus);
     assert_eq!(run.outcome.stop, StopReason::StaleFeedback { cycles: 4 });
     assert_disabled(&run, None);

@@ -39,7 +39,7 @@ fn issue_10_a_bus_started_again_reuses_its_pdu_storage() {
     );
     assert_eq!(pdu_storages(), 1, "after a refused start-up");
     let refusing: Transport = Box::new(|tx, rx| Err(Refused::with_ends("no line".into(), tx, rx)));
-    let error = EthercatBus::start(&config, refusing, pace())
+    let error = EthercatBus::start(config.bus_setup().expect("[ethercat]"), refusing, pace())
         .err()
         .expect("refused");
     assert!(error.to_string().contains("no line"), "{error}");

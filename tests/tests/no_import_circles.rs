@@ -26,15 +26,6 @@ const CRATES: [&str; 15] = [
     "runtime/src",
 ];
 
-/// Crates with a known circle, and why it is left: the test fails once it is gone, so that
-/// the exception goes with it.
-const KNOWN: [(&str, &str); 1] = [(
-    "runtime/src",
-    "config holds the [ethercat] section (ethercat::EthercatConfig), and ethercat checks it \
-     with config's helpers and builds its backend from the whole Config: breaking it means \
-     an ethercat backend built from its own section and the drives, a change of its own",
-)];
-
 /// Where one module names another: the file and the line.
 type Edges = BTreeMap<String, BTreeMap<String, (PathBuf, usize)>>;
 
@@ -145,14 +136,6 @@ fn issue_13_no_crate_has_a_circle_of_imports() {
         let src = root.join(krate);
         assert!(src.is_dir(), "{} is not a folder", src.display());
         let edges = module_edges(&src);
-        let known = KNOWN.iter().find(|(k, _)| *k == krate);
-        if let Some((_, why)) = known {
-            assert!(
-                find_cycle(&edges).is_some(),
-                "{krate} has no circle any more: remove it from KNOWN ({why})"
-            );
-            continue;
-        }
         if let Some(cycle) = find_cycle(&edges) {
             let steps: Vec<String> = cycle
                 .windows(2)

@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use ethercrab::{MainDevice, MainDeviceConfig, SubDeviceState, Timeouts};
 
 use super::block_on::Executor;
+use super::config::{BusSetup, EthercatConfig};
 use super::dc_align::{DcAlign, Phase};
 use super::group::{Exchange, OpGroup};
 use super::objects::Direction;
@@ -24,7 +25,6 @@ use super::storage;
 use super::timing::BUS_SHARE;
 use super::transport::{raw_socket, Returned, Transport};
 use crate::bus::{Bus, BusFault};
-use crate::config::Config;
 use crate::pdo::{RxPdo, TxPdo, DRIVES};
 
 /// How long the backend waits, and how ethercrab runs the bus.
@@ -122,27 +122,26 @@ pub struct EthercatBus {
 }
 
 impl EthercatBus {
-    /// The bus of `config` (`backend = "ethercat"`) on its interface's raw socket, started
+    /// The bus of `setup` (`backend = "ethercat"`) on its interface's raw socket, started
     /// to OP.
-    pub fn open(config: &Config) -> Result<EthercatBus, StartError> {
-        let bus = config.ethercat.as_ref().ok_or(StartError::NoSection)?;
-        let cycle = Duration::from_secs_f64(bus.bus_cycle_us(&config.cycle) * 1e-6);
+    pub fn open(setup: BusSetup<'_>) -> Result<EthercatBus, StartError> {
+        let bus = setup.section;
+        let cycle = Duration::from_secs_f64(bus.bus_cycle_us(setup.cycle) * 1e-6);
         EthercatBus::start(
-            config,
-            raw_socket(&bus.interface, config.cycle.priority),
+            setup,
+            raw_socket(&bus.interface, setup.cycle.priority),
             Pace::of_bus_cycle(cycle),
         )
     }
 
-    /// The bus of `config`, its frames carried by `transport`, started to OP.
+    /// The bus of `setup`, its frames carried by `transport`, started to OP.
     pub fn start(
-        config: &Config,
+        setup: BusSetup<'_>,
         transport: Transport,
         pace: Pace,
     ) -> Result<EthercatBus, StartError> {
-        let section = config.ethercat.as_ref().ok_or(StartError::NoSection)?;
-        let plan = plan(section, &config.cycle, &config.drive);
-        let layouts = bus_order_layouts(config, &plan)?;
+        let plan = plan(setup.section, setup.cycle, setup.drives);
+        let layouts = bus_order_layouts(setup.section, &plan)?;
         // The MainDevice and the transport thread share a PDU storage, taken from the
         // process's spare ones and given back when the bus is dropped.
         let storage::Handles { tx, rx, pdu_loop } =
@@ -175,7 +174,7 @@ impl EthercatBus {
             .sync0_period_ns
             .map(|period| DcAlign::new(period, 0));
         // On an error, dropping `backend` stops the transport thread.
-        let period = Duration::from_secs_f64(config.period());
+        let period = Duration::from_secs_f64(setup.cycle.period());
         let maindevice = backend.maindevice.as_ref().ok_or(StartError::NoSection)?;
         let group = backend.executor.block_on(start_up(
             maindevice,
@@ -273,8 +272,10 @@ impl EthercatBus {
 }
 
 /// Each drive's layouts in bus order (as the plan's drives), checked by the config.
-fn bus_order_layouts(config: &Config, plan: &StartupPlan) -> Result<Vec<DriveLayouts>, StartError> {
-    let section = config.ethercat.as_ref().ok_or(StartError::NoSection)?;
+fn bus_order_layouts(
+    section: &EthercatConfig,
+    plan: &StartupPlan,
+) -> Result<Vec<DriveLayouts>, StartError> {
     plan.drives
         .iter()
         .map(|d| {

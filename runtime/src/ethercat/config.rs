@@ -9,8 +9,8 @@ use super::layout::Layout;
 use super::objects::{default_mapping, Direction, MappedObject};
 use super::startup::max_torque_per_mille;
 use super::timing::{check_bus_cycle, check_drive_cycle};
-use crate::config::{error, positive, ConfigError, CycleConfig, DriveConfig};
 use crate::pdo::DRIVES;
+use crate::sections::{error, positive, ConfigError, CycleConfig, DriveConfig};
 
 /// `[ethercat]`.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -27,6 +27,18 @@ pub struct EthercatConfig {
     pub dc: DcConfig,
     /// The four drives, in joint order q1..q4 (`[[ethercat.drive]]`).
     pub drive: Vec<EthercatDrive>,
+}
+
+/// What a bus is started from: its `[ethercat]` section, the cycle and the drive tables
+/// (joint order q1..q4), all checked together by the config that holds them.
+#[derive(Clone, Copy, Debug)]
+pub struct BusSetup<'a> {
+    /// `[ethercat]`.
+    pub section: &'a EthercatConfig,
+    /// `[cycle]`.
+    pub cycle: &'a CycleConfig,
+    /// The `[[drive]]` tables.
+    pub drives: &'a [DriveConfig],
 }
 
 /// `[ethercat.dc]`: SYNC0 of every drive, one pulse per bus cycle.

@@ -38,7 +38,7 @@ mod tests;
 
 #[cfg(feature = "ethercat")]
 pub use backend::{BusHealth, EthercatBus, Pace};
-pub use config::{DcConfig, EthercatConfig, EthercatDrive, SdoSetting};
+pub use config::{BusSetup, DcConfig, EthercatConfig, EthercatDrive, SdoSetting};
 pub use layout::{Layout, MappingError, PackError};
 pub use objects::{DataType, Direction, MappedObject, ProcessObject};
 #[cfg(feature = "ethercat")]

@@ -7,8 +7,8 @@
 use super::config::{EthercatConfig, SdoSetting};
 use super::objects::MappedObject;
 use crate::bus::BusFault;
-use crate::config::{CycleConfig, DriveConfig};
 use crate::pdo::{DRIVES, MODE_CYCLIC_SYNCHRONOUS_TORQUE};
+use crate::sections::{CycleConfig, DriveConfig};
 
 /// Sync manager 2 (outputs) PDO assignment.
 pub const RXPDO_ASSIGN: u16 = 0x1C12;

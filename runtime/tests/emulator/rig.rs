@@ -105,5 +105,9 @@ pub fn served(config: &Config, line: Line, program: &Program) -> Arc<Mutex<Serve
 
 /// The backend started over `served`.
 pub fn start(config: &Config, served: &Arc<Mutex<Served>>) -> Result<EthercatBus, StartError> {
-    EthercatBus::start(config, transport(served.clone()), pace())
+    EthercatBus::start(
+        config.bus_setup().expect("[ethercat]"),
+        transport(served.clone()),
+        pace(),
+    )
 }
