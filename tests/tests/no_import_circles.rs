@@ -45,12 +45,58 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// The module names at the head of the paths after one `crate::`: `a` for
+/// `crate::a::X`, `a` and `b` for `crate::{a::X, b}`, none for an item of the crate's root
+/// (`crate::Error`, which starts with a capital).
+fn heads(rest: &str) -> Vec<String> {
+    let name = |s: &str| -> String {
+        s.trim_start()
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let names = match rest.strip_prefix('{') {
+        None => vec![name(rest)],
+        Some(group) => {
+            let (mut depth, mut names, mut start) = (0usize, Vec::new(), 0);
+            for (i, c) in group.char_indices() {
+                match c {
+                    '{' => depth += 1,
+                    '}' if depth == 0 => break,
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => {
+                        names.push(name(&group[start..i]));
+                        start = i + 1;
+                    }
+                    _ => {}
+                }
+            }
+            names.push(name(&group[start..]));
+            names
+        }
+    };
+    names
+        .into_iter()
+        .filter(|n| n.chars().next().is_some_and(|c| c.is_ascii_lowercase()) && n != "self")
+        .collect()
+}
+
+/// Whether the line after `#[cfg(test)]` in `lines` opens a module: from there on the file
+/// is test code. A `#[cfg(test)]` on a single item leaves the rest counted.
+fn opens_test_module(next: Option<&str>) -> bool {
+    next.is_some_and(|l| {
+        let l = l.trim_start();
+        l.starts_with("mod ") || l.starts_with("pub mod ") || l.starts_with("pub(crate) mod ")
+    })
+}
+
 /// The `crate::<name>` paths of non-test, non-comment code in `text`, with their line.
 fn crate_paths(text: &str) -> Vec<(String, usize)> {
     let mut found = Vec::new();
-    for (n, line) in text.lines().enumerate() {
+    let lines: Vec<&str> = text.lines().collect();
+    for (n, line) in lines.iter().enumerate() {
         let code = line.trim_start();
-        if code.starts_with("#[cfg(test)]") {
+        if code.starts_with("#[cfg(test)]") && opens_test_module(lines.get(n + 1).copied()) {
             break;
         }
         if code.starts_with("//") {
@@ -59,14 +105,7 @@ fn crate_paths(text: &str) -> Vec<(String, usize)> {
         let code = code.split("//").next().unwrap_or("");
         for (at, _) in code.match_indices("crate::") {
             let rest = &code[at + "crate::".len()..];
-            let name: String = rest
-                .chars()
-                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-                .collect();
-            let is_module = name.chars().next().is_some_and(|c| c.is_ascii_lowercase());
-            if is_module {
-                found.push((name, n + 1));
-            }
+            found.extend(heads(rest).into_iter().map(|name| (name, n + 1)));
         }
     }
     found
@@ -157,9 +196,12 @@ fn issue_13_no_crate_has_a_circle_of_imports() {
 /// The scan itself: a `crate::` path in code counts, in a comment or in test code not.
 #[test]
 fn the_scan_counts_code_only() {
-    let text = "use crate::a::X;\n/// [`crate::b::Y`]\nlet z = crate::c::f(); // crate::d\n#[cfg(test)]\nuse crate::e;\n";
+    let text = "use crate::a::X;\n/// [`crate::b::Y`]\nlet z = crate::c::f(); // crate::d\n#[cfg(test)]\nmod tests;\nuse crate::e;\n";
     let names: Vec<String> = crate_paths(text).into_iter().map(|(n, _)| n).collect();
     assert_eq!(names, ["a", "c"]);
+    let grouped = "use crate::{f::{X, Y}, g, Error, self};\n#[cfg(test)]\nfn only_in_tests() {}\nuse crate::h::Z;\n";
+    let names: Vec<String> = crate_paths(grouped).into_iter().map(|(n, _)| n).collect();
+    assert_eq!(names, ["f", "g", "h"]);
     let mut edges = Edges::new();
     let at = (PathBuf::from("x.rs"), 1);
     edges
