@@ -351,6 +351,14 @@ struct SegmentCheck<'a> {
     seen: [bool; 6],
 }
 
+/// Where an instant is: what a violation found there records.
+struct Instant {
+    /// Program time [s].
+    time: f64,
+    /// Desired pose [m, m, rad].
+    pose: Pose,
+}
+
 impl SegmentCheck<'_> {
     /// Checks the instant `local` [s] from the segment start and folds it into the summary
     /// (without counting it: the caller knows how many instants it stands for).
@@ -363,7 +371,10 @@ impl SegmentCheck<'_> {
         report: &mut Report,
     ) {
         let (state, _) = self.seg.state(local);
-        let time = self.seg.start_time + local;
+        let at = Instant {
+            time: self.seg.start_time + local,
+            pose: state.pose,
+        };
         let summary = &mut self.summary;
         summary.peak_speed = summary
             .peak_speed
@@ -371,92 +382,120 @@ impl SegmentCheck<'_> {
         summary.peak_acceleration = summary
             .peak_acceleration
             .max(planar_norm(state.acceleration.x, state.acceleration.y));
-        let (segment, seg, seen) = (self.segment, self.seg, &mut self.seen);
-        let mut flag = |kind: usize, limit: Limit, report: &mut Report| {
-            if !seen[kind] {
-                seen[kind] = true;
-                report.violations.push(Violation {
-                    segment,
-                    label: seg.label.clone(),
-                    time,
-                    pose: state.pose,
-                    limit,
-                });
-            }
-        };
         // Without the joint angles (four atan2, a tenth of the check): `update_motion` is
         // `update` with q left stale, and nothing here reads q. The margins read the
         // transmissions and Jm, the joint acceleration Jm and Jmdot Xdot, the inverse
         // dynamics the crank and coupler directions, rates, velocity products and Jm.
         if let Err(e) = data.update_motion(model, &state.pose, &state.velocity) {
-            flag(0, Limit::Model(e), report);
+            self.flag(0, Limit::Model(e), &at, report);
             return;
         }
+        self.check_margins(model, limits, data, &at, report);
+        self.check_joint_motion(limits, data, &state.acceleration, &at, report);
+        self.check_torques(model, limits, data, &state.acceleration, &at, report);
+    }
+
+    /// Records `limit` broken at `at`, unless this segment already recorded a violation of
+    /// the same `kind` (one per kind per segment: the first in time).
+    fn flag(&mut self, kind: usize, limit: Limit, at: &Instant, report: &mut Report) {
+        if !self.seen[kind] {
+            self.seen[kind] = true;
+            report.violations.push(Violation {
+                segment: self.segment,
+                label: self.seg.label.clone(),
+                time: at.time,
+                pose: at.pose,
+                limit,
+            });
+        }
+    }
+
+    /// The transmission angles and the smallest singular value of Jm (kinds 1 and 2).
+    fn check_margins(
+        &mut self,
+        model: &Model,
+        limits: &Limits,
+        data: &Data,
+        at: &Instant,
+        report: &mut Report,
+    ) {
         let margins = singularity_margins(model, data);
         for c in 0..NUM_CHAINS {
             let t = margins.transmission[c];
-            summary.worst_transmission = summary.worst_transmission.min(t);
+            self.summary.worst_transmission = self.summary.worst_transmission.min(t);
             if !at_least(t, limits.min_transmission) {
-                flag(
-                    1,
-                    Limit::Transmission {
-                        chain: c,
-                        value: t,
-                        min: limits.min_transmission,
-                    },
-                    report,
-                );
+                let limit = Limit::Transmission {
+                    chain: c,
+                    value: t,
+                    min: limits.min_transmission,
+                };
+                self.flag(1, limit, at, report);
             }
         }
         let sv = margins.min_singular_value;
-        summary.worst_singular_value = summary.worst_singular_value.min(sv);
+        self.summary.worst_singular_value = self.summary.worst_singular_value.min(sv);
         if !at_least(sv, limits.min_singular_value) {
-            flag(
-                2,
-                Limit::SingularValue {
-                    value: sv,
-                    min: limits.min_singular_value,
-                },
-                report,
-            );
+            let limit = Limit::SingularValue {
+                value: sv,
+                min: limits.min_singular_value,
+            };
+            self.flag(2, limit, at, report);
         }
-        let qddot = data.joint_acceleration(&state.acceleration);
+    }
+
+    /// The joint speeds (kind 3), and the peaks of the joint speeds and accelerations for
+    /// the plate acceleration `xddot` [m/s^2, m/s^2, rad/s^2].
+    fn check_joint_motion(
+        &mut self,
+        limits: &Limits,
+        data: &Data,
+        xddot: &Pose,
+        at: &Instant,
+        report: &mut Report,
+    ) {
+        let qddot = data.joint_acceleration(xddot);
         for j in 0..NUM_CHAINS {
             let w = data.qdot[j];
+            let summary = &mut self.summary;
             summary.peak_joint_speed = summary.peak_joint_speed.max(w.abs());
             summary.peak_joint_acceleration = summary.peak_joint_acceleration.max(qddot[j].abs());
             if !at_most(w.abs(), limits.joint_speed) {
-                flag(
-                    3,
-                    Limit::JointSpeed {
-                        joint: j,
-                        value: w,
-                        max: limits.joint_speed,
-                    },
-                    report,
-                );
+                let limit = Limit::JointSpeed {
+                    joint: j,
+                    value: w,
+                    max: limits.joint_speed,
+                };
+                self.flag(3, limit, at, report);
             }
         }
-        match dynamics::inverse_dynamics(model, data, &state.acceleration) {
-            Err(e) => flag(4, Limit::Model(e), report),
-            Ok(tau) => {
-                for j in 0..NUM_CHAINS {
-                    if tau[j].abs() > summary.peak_torque {
-                        summary.peak_torque = tau[j].abs();
-                        summary.peak_torque_time = time;
-                    }
-                    if !at_most(tau[j].abs(), limits.torque) {
-                        flag(
-                            5,
-                            Limit::Torque {
-                                joint: j,
-                                value: tau[j],
-                                max: limits.torque,
-                            },
-                            report,
-                        );
-                    }
-                }
+    }
+
+    /// The inverse dynamics' torques for the plate acceleration `xddot` (kinds 4 and 5).
+    fn check_torques(
+        &mut self,
+        model: &Model,
+        limits: &Limits,
+        data: &Data,
+        xddot: &Pose,
+        at: &Instant,
+        report: &mut Report,
+    ) {
+        let tau = match dynamics::inverse_dynamics(model, data, xddot) {
+            Ok(tau) => tau,
+            Err(e) => return self.flag(4, Limit::Model(e), at, report),
+        };
+        for j in 0..NUM_CHAINS {
+            if tau[j].abs() > self.summary.peak_torque {
+                self.summary.peak_torque = tau[j].abs();
+                self.summary.peak_torque_time = at.time;
+            }
+            if !at_most(tau[j].abs(), limits.torque) {
+                let limit = Limit::Torque {
+                    joint: j,
+                    value: tau[j],
+                    max: limits.torque,
+                };
+                self.flag(5, limit, at, report);
             }
         }
     }
