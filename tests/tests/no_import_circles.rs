@@ -1,49 +1,16 @@
 //! Issue 13's rule "no circle of imports inside a crate": in every crate of the workspace,
 //! the top-level modules (`src/<name>.rs` or `src/<name>/`) that one names through a
 //! `crate::<name>` path form no cycle. Comments and doc comments do not count (a doc link
-//! is no import), nor does test code (after `#[cfg(test)]` in a file, or a `tests` folder
-//! inside `src`).
+//! is no import), nor does test code (a `#[cfg(test)]` module, or a `tests` folder inside
+//! `src`): [`dualv_tests::source_scan`] reads the code.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// The source folders of the workspace's crates, from the root.
-const CRATES: [&str; 15] = [
-    "core/codec/src",
-    "core/model/src",
-    "core/trajectory/src",
-    "core/control/src",
-    "formats/src",
-    "fmu/abi/src",
-    "fmu/description/src",
-    "fmu/glue/src",
-    "fmu/plant/src",
-    "fmu/controller/src",
-    "fmu/pack/src",
-    "harness/src",
-    "tests/src",
-    "verification/src",
-    "runtime/src",
-];
+use dualv_tests::source_scan::{code_only, rust_files, CRATES};
 
 /// Where one module names another: the file and the line.
 type Edges = BTreeMap<String, BTreeMap<String, (PathBuf, usize)>>;
-
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for entry in entries.flatten() {
-        let path = entry.path();
-        if path.is_dir() {
-            if path.file_name().is_some_and(|n| n != "tests") {
-                rust_files(&path, out);
-            }
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            out.push(path);
-        }
-    }
-}
 
 /// The module names at the head of the paths after one `crate::`: `a` for
 /// `crate::a::X`, `a` and `b` for `crate::{a::X, b}`, none for an item of the crate's root
@@ -81,28 +48,11 @@ fn heads(rest: &str) -> Vec<String> {
         .collect()
 }
 
-/// Whether the line after `#[cfg(test)]` in `lines` opens a module: from there on the file
-/// is test code. A `#[cfg(test)]` on a single item leaves the rest counted.
-fn opens_test_module(next: Option<&str>) -> bool {
-    next.is_some_and(|l| {
-        let l = l.trim_start();
-        l.starts_with("mod ") || l.starts_with("pub mod ") || l.starts_with("pub(crate) mod ")
-    })
-}
-
-/// The `crate::<name>` paths of non-test, non-comment code in `text`, with their line.
+/// The `crate::<name>` paths of `text`'s code (no comment, no literal, no test module),
+/// with their line.
 fn crate_paths(text: &str) -> Vec<(String, usize)> {
     let mut found = Vec::new();
-    let lines: Vec<&str> = text.lines().collect();
-    for (n, line) in lines.iter().enumerate() {
-        let code = line.trim_start();
-        if code.starts_with("#[cfg(test)]") && opens_test_module(lines.get(n + 1).copied()) {
-            break;
-        }
-        if code.starts_with("//") {
-            continue;
-        }
-        let code = code.split("//").next().unwrap_or("");
+    for (n, code) in code_only(text).lines().enumerate() {
         for (at, _) in code.match_indices("crate::") {
             let rest = &code[at + "crate::".len()..];
             found.extend(heads(rest).into_iter().map(|name| (name, n + 1)));
@@ -113,10 +63,8 @@ fn crate_paths(text: &str) -> Vec<(String, usize)> {
 
 /// The module graph of the crate whose sources are in `src`.
 fn module_edges(src: &Path) -> Edges {
-    let mut files = Vec::new();
-    rust_files(src, &mut files);
     let mut edges = Edges::new();
-    for file in files {
+    for file in rust_files(src) {
         let relative = file.strip_prefix(src).unwrap();
         let first = relative.components().next().unwrap().as_os_str();
         let module = Path::new(first)
