@@ -155,8 +155,9 @@ impl EthercatBus {
                 return Err(StartError::Transport(refused.message));
             }
         };
+        let maindevice = MainDevice::new(pdu_loop, pace.timeouts, pace.maindevice);
         let mut backend = EthercatBus {
-            maindevice: Some(MainDevice::new(pdu_loop, pace.timeouts, pace.maindevice)),
+            maindevice: None,
             group: None,
             joints: joints(&plan, &layouts),
             plan,
@@ -173,17 +174,18 @@ impl EthercatBus {
             .plan
             .sync0_period_ns
             .map(|period| DcAlign::new(period, 0));
-        // On an error, dropping `backend` stops the transport thread.
         let period = Duration::from_secs_f64(setup.cycle.period());
-        let maindevice = backend.maindevice.as_ref().ok_or(StartError::NoSection)?;
-        let group = backend.executor.block_on(start_up(
-            maindevice,
+        let started = backend.executor.block_on(start_up(
+            &maindevice,
             &backend.plan,
             &layouts,
             period,
             pace.timeouts.state_transition,
-        ))?;
-        backend.group = Some(group);
+        ));
+        // Held by the bus from here on, so that on an error dropping `backend` takes the
+        // drives to INIT, stops the transport thread and gives the PDU storage back.
+        backend.maindevice = Some(maindevice);
+        backend.group = Some(started?);
         // Until the cycle's first write: every drive disabled, in CST.
         if let Err(fault) = backend.write(&[RxPdo::default(); DRIVES]) {
             return Err(StartError::Transport(fault.to_string()));
