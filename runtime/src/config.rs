@@ -1,13 +1,14 @@
 //! The runtime's configuration file (TOML): the cycle, the controller, the safety limits,
 //! the four drives, the backend. Parsed at the edge, validated once, with errors that name
-//! the field; nothing here runs in the cycle.
+//! the field; nothing here runs in the cycle. `[cycle]` and the drive tables, which the
+//! backends' own sections build on, are [`crate::sections`]' (re-exported here).
 
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
 use crate::pdo::DRIVES;
-pub(crate) use crate::sections::{at_least, error, positive};
+use crate::sections::{at_least, error, positive};
 pub use crate::sections::{ConfigError, CycleConfig, Direction, DriveConfig, MIN_PERIOD_US};
 
 /// `[controller]`: the program and the tracker's options.

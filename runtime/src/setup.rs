@@ -7,7 +7,8 @@ use dualv_formats::{ModelFiles, ProgramFiles};
 use dualv_model::Model;
 use dualv_trajectory::{Program, Timing};
 
-use crate::config::{Config, ConfigError};
+use crate::config::Config;
+use crate::sections::ConfigError;
 
 fn field(field: &str, message: impl core::fmt::Display) -> ConfigError {
     ConfigError {

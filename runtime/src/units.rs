@@ -1,7 +1,7 @@
 //! Conversions between the drives' units (encoder counts and per mille of the rated
 //! torque, motor side) and the controller's (rad and N m at the joint).
 
-use crate::config::DriveConfig;
+use crate::sections::DriveConfig;
 
 impl DriveConfig {
     /// Joint angle [rad] of a position actual value [counts]:

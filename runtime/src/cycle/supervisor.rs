@@ -7,11 +7,12 @@ use dualv_model::Joints;
 
 use crate::bus::BusFault;
 use crate::cia402::{Command, PowerState, Statusword};
-use crate::config::{Config, DriveConfig, SafetyConfig};
+use crate::config::{Config, SafetyConfig};
 use crate::cycle::enable::EnableWatch;
 use crate::cycle::record::{Phase, Record};
 use crate::cycle::stop::StopReason;
 use crate::pdo::{RxPdo, TxPdo, DRIVES};
+use crate::sections::DriveConfig;
 
 /// The runtime's state between cycles.
 #[derive(Clone, Debug)]

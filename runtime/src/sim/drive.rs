@@ -6,8 +6,8 @@ use rand_xorshift::XorShiftRng;
 
 use crate::cia402::statusword::REMOTE;
 use crate::cia402::PowerStage;
-use crate::config::DriveConfig;
 use crate::pdo::{RxPdo, TxPdo};
+use crate::sections::DriveConfig;
 
 /// Error code (0x603F) of an injected fault: 0x2310, continuous overcurrent.
 pub const INJECTED_FAULT_CODE: u16 = 0x2310;
