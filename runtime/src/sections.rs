@@ -26,7 +26,7 @@ impl Direction {
     }
 }
 
-/// One drive ([[drive]] table, four of them, in joint order q1..q4).
+/// One drive (`[[drive]]` table, four of them, in joint order q1..q4).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DriveConfig {

@@ -116,7 +116,7 @@ impl Output {
     }
 
     /// Its code in a plan ([`dualv_fmi2::RealPlan::coded`]): block times 4 plus component,
-    /// the blocks numbered as in [`BLOCKS`], then tau_internal and lambda.
+    /// the blocks numbered as in `BLOCKS`, then tau_internal and lambda.
     pub fn code(self) -> u8 {
         let (block, i) = match self {
             Output::Torque(i) => (0, i),

@@ -329,7 +329,7 @@ pub unsafe fn instantiate<M: Model>(
 /// fmi2FreeInstance: NULL does nothing; frees the saved FMU states too.
 ///
 /// # Safety
-/// As for [`call`]; `c` is not used afterwards.
+/// As for `call`; `c` is not used afterwards.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     // SAFETY: forwarded contract.
     if unsafe { instance::<M>(c) }.is_none() {
@@ -348,7 +348,7 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 /// fmi2SetDebugLogging.
 ///
 /// # Safety
-/// As for [`call`]; `categories` points to `n` valid strings when `n > 0`.
+/// As for `call`; `categories` points to `n` valid strings when `n > 0`.
 pub unsafe fn set_debug_logging<M: Model>(
     c: fmi2Component,
     logging_on: fmi2Boolean,
@@ -372,7 +372,7 @@ pub unsafe fn set_debug_logging<M: Model>(
 /// fmi2SetupExperiment.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn setup_experiment<M: Model>(
     c: fmi2Component,
     tolerance_defined: fmi2Boolean,
@@ -396,7 +396,7 @@ pub unsafe fn setup_experiment<M: Model>(
 /// fmi2EnterInitializationMode.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -412,7 +412,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
 /// fmi2ExitInitializationMode.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -428,7 +428,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
 /// fmi2Terminate.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe { call::<M>(c, "fmi2Terminate", mask::TERMINATE, |inst| inst.terminate()) }
@@ -437,7 +437,7 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
 /// fmi2Reset.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe { call::<M>(c, "fmi2Reset", mask::RESET, |inst| inst.reset()) }
@@ -461,7 +461,7 @@ macro_rules! getter {
         $(#[$doc])*
         ///
         /// # Safety
-        /// As for [`call`]; `vr` and `value` point to `nvr` elements when `nvr > 0`.
+        /// As for `call`; `vr` and `value` point to `nvr` elements when `nvr > 0`.
         pub unsafe fn $fn<M: Model>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
@@ -493,7 +493,7 @@ macro_rules! setter {
         $(#[$doc])*
         ///
         /// # Safety
-        /// As for [`call`]; `vr` and `value` point to `nvr` elements when `nvr > 0`.
+        /// As for `call`; `vr` and `value` point to `nvr` elements when `nvr > 0`.
         pub unsafe fn $fn<M: Model>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
@@ -540,7 +540,7 @@ setter!(
 /// fmi2GetString: the strings stay valid until the next call of this instance.
 ///
 /// # Safety
-/// As for [`call`]; `vr` and `value` point to `nvr` elements when `nvr > 0`.
+/// As for `call`; `vr` and `value` point to `nvr` elements when `nvr > 0`.
 pub unsafe fn get_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -565,7 +565,7 @@ pub unsafe fn get_string<M: Model>(
 /// fmi2SetString.
 ///
 /// # Safety
-/// As for [`call`]; `vr` and `value` point to `nvr` elements when `nvr > 0`, each string
+/// As for `call`; `vr` and `value` point to `nvr` elements when `nvr > 0`, each string
 /// NUL-terminated.
 pub unsafe fn set_string<M: Model>(
     c: fmi2Component,
@@ -591,7 +591,7 @@ pub unsafe fn set_string<M: Model>(
 /// fmi2DoStep.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn do_step<M: Model>(
     c: fmi2Component,
     current_communication_point: f64,
@@ -609,7 +609,7 @@ pub unsafe fn do_step<M: Model>(
 /// fmi2CancelStep: only legal in stepInProgress, which this FMU never enters.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe { call::<M>(c, "fmi2CancelStep", mask::CANCEL_STEP, |_| Ok(Status::Ok)) }
@@ -621,7 +621,7 @@ const TERMINATED: fmi2StatusKind = 3;
 /// fmi2GetStatus: fmi2DoStepStatus is only defined after fmi2Pending, never returned here.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn get_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -644,7 +644,7 @@ pub unsafe fn get_status<M: Model>(
 /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
 ///
 /// # Safety
-/// As for [`call`]; `value` is NULL or writable.
+/// As for `call`; `value` is NULL or writable.
 pub unsafe fn get_real_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -670,7 +670,7 @@ pub unsafe fn get_real_status<M: Model>(
 /// fmi2GetIntegerStatus: no integer status kind exists.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn get_integer_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -692,7 +692,7 @@ pub unsafe fn get_integer_status<M: Model>(
 /// fmi2GetBooleanStatus(fmi2Terminated).
 ///
 /// # Safety
-/// As for [`call`]; `value` is NULL or writable.
+/// As for `call`; `value` is NULL or writable.
 pub unsafe fn get_boolean_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -722,7 +722,7 @@ pub unsafe fn get_boolean_status<M: Model>(
 /// fmi2GetStringStatus: fmi2PendingStatus is only defined after fmi2Pending.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn get_string_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -745,7 +745,7 @@ pub unsafe fn get_string_status<M: Model>(
 /// fmi2GetFMUstate: a new state, or overwrites `*state` if it is one of this instance's.
 ///
 /// # Safety
-/// As for [`call`]; `state` is NULL or points to a writable fmi2FMUstate.
+/// As for `call`; `state` is NULL or points to a writable fmi2FMUstate.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2GetFMUstate";
     // SAFETY: forwarded contract.
@@ -769,7 +769,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 /// fmi2SetFMUstate.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2SetFMUstate";
     // SAFETY: forwarded contract.
@@ -797,7 +797,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 /// fmi2FreeFMUstate: `*state` NULL does nothing; sets `*state` to NULL.
 ///
 /// # Safety
-/// As for [`call`]; `state` is NULL or points to a writable fmi2FMUstate.
+/// As for `call`; `state` is NULL or points to a writable fmi2FMUstate.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2FreeFMUstate";
     // SAFETY: forwarded contract.
@@ -835,7 +835,7 @@ fn serialized<M: Model>(
 /// fmi2SerializedFMUstateSize.
 ///
 /// # Safety
-/// As for [`call`]; `size` is NULL or writable.
+/// As for `call`; `size` is NULL or writable.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -855,7 +855,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 /// fmi2SerializeFMUstate: `size` must be the one fmi2SerializedFMUstateSize gave.
 ///
 /// # Safety
-/// As for [`call`]; `bytes` points to `size` writable bytes.
+/// As for `call`; `bytes` points to `size` writable bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -884,7 +884,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 /// fmi2DeSerializeFMUstate: into `*state` if it is one of this instance's, else new.
 ///
 /// # Safety
-/// As for [`call`]; `bytes` points to `size` bytes; `state` is NULL or writable.
+/// As for `call`; `bytes` points to `size` bytes; `state` is NULL or writable.
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: fmi2Component,
     bytes: *const fmi2Byte,
@@ -915,7 +915,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 /// A function whose capability flag is false: checks the state, then refuses.
 ///
 /// # Safety
-/// As for [`call`].
+/// As for `call`.
 pub unsafe fn unsupported<M: Model>(
     c: fmi2Component,
     function: &'static str,

@@ -1,4 +1,4 @@
-//! The periodic cycle and what it decides: [`run`] (the loop), [`supervisor`] (one cycle's
+//! The periodic cycle and what it decides: [`run()`] (the loop), [`supervisor`] (one cycle's
 //! decisions), [`enable`] (the drives' power-up), [`watchdog`], [`stop`] (the reasons),
 //! [`record`] (what each cycle records).
 

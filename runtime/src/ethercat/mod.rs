@@ -2,7 +2,7 @@
 //! objects ([`objects`]), the `[ethercat]` config section taken from the drives'
 //! descriptions ([`config`]), whether a bus cycle can be met ([`timing`]), the PDO byte
 //! layout ([`layout`]) and the start-up plan checked against the scanned bus ([`startup`]).
-//! With the `ethercat` feature, the backend itself: [`backend::EthercatBus`] (the `Bus` of
+//! With the `ethercat` feature, the backend itself: `backend::EthercatBus` (the `Bus` of
 //! `backend = "ethercat"`), its start-up executing the plan with ethercrab (`start`,
 //! `crab`), the group's exchange (`group`), the frames' transport (`transport`: the raw
 //! socket, or a test's emulated line), the process's PDU storages (`storage`) and a
