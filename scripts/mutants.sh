@@ -18,6 +18,11 @@
 # Each group's results land in $MUTANTS_OUT/<group>/mutants.out (caught.txt, missed.txt,
 # timeout.txt, unviable.txt, outcomes.json). The script exits non-zero if any mutant is
 # missed or times out.
+# A run stopped part-way (a whole group takes 30 min to 3 h) continues with the same
+# MUTANTS_OUT and MUTANTS_ARGS=--iterate, on the same commit: cargo-mutants then skips what
+# the earlier pieces caught or found unviable (previously_caught.txt keeps the caught ones,
+# mutants.out.old the last piece) and tests the rest, the missed ones again. The group's
+# figures are then caught.txt plus previously_caught.txt.
 #
 # Notes on survivors: each missed mutant is either killed by a test (named in the README
 # section) or listed here as equivalent to the original, with the reason.
