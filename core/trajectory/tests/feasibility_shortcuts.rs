@@ -66,75 +66,96 @@ fn plain_assess(program: &Program, model: &Model, limits: &Limits) -> Report {
                 flag(0, Limit::Model(e), &mut report);
                 continue;
             }
-            let margins = singularity_margins(model, &data);
-            for c in 0..NUM_CHAINS {
-                let t = margins.transmission[c];
-                summary.worst_transmission = summary.worst_transmission.min(t);
-                if !at_least(t, limits.min_transmission) {
-                    let min = limits.min_transmission;
-                    flag(
-                        1,
-                        Limit::Transmission {
-                            chain: c,
-                            value: t,
-                            min,
-                        },
-                        &mut report,
-                    );
-                }
-            }
-            let sv = margins.min_singular_value;
-            summary.worst_singular_value = summary.worst_singular_value.min(sv);
-            if !at_least(sv, limits.min_singular_value) {
-                let min = limits.min_singular_value;
-                flag(2, Limit::SingularValue { value: sv, min }, &mut report);
-            }
-            let qddot = data.joint_acceleration(&state.acceleration);
-            for j in 0..NUM_CHAINS {
-                let w = data.qdot[j];
-                summary.peak_joint_speed = summary.peak_joint_speed.max(w.abs());
-                summary.peak_joint_acceleration =
-                    summary.peak_joint_acceleration.max(qddot[j].abs());
-                if !at_most(w.abs(), limits.joint_speed) {
-                    let max = limits.joint_speed;
-                    flag(
-                        3,
-                        Limit::JointSpeed {
-                            joint: j,
-                            value: w,
-                            max,
-                        },
-                        &mut report,
-                    );
-                }
-            }
-            match dynamics::inverse_dynamics(model, &data, &state.acceleration) {
-                Err(e) => flag(4, Limit::Model(e), &mut report),
-                Ok(tau) => {
-                    for j in 0..NUM_CHAINS {
-                        if tau[j].abs() > summary.peak_torque {
-                            summary.peak_torque = tau[j].abs();
-                            summary.peak_torque_time = time;
-                        }
-                        if !at_most(tau[j].abs(), limits.torque) {
-                            let (value, max) = (tau[j], limits.torque);
-                            flag(
-                                5,
-                                Limit::Torque {
-                                    joint: j,
-                                    value,
-                                    max,
-                                },
-                                &mut report,
-                            );
-                        }
-                    }
-                }
+            for (kind, limit) in plain_limits(
+                model,
+                limits,
+                &data,
+                &state.acceleration,
+                &mut summary,
+                time,
+            ) {
+                flag(kind, limit, &mut report);
             }
         }
         report.summaries.push(summary);
     }
     report
+}
+
+/// The limits broken at one updated instant, in the order the check meets them, with the
+/// kind of each (1 transmission, 2 singular value, 3 joint speed, 4 model, 5 torque); the
+/// instant's peaks folded into `summary`.
+fn plain_limits(
+    model: &Model,
+    limits: &Limits,
+    data: &Data,
+    xddot: &dualv_model::Pose,
+    summary: &mut SegmentSummary,
+    time: f64,
+) -> Vec<(usize, Limit)> {
+    let mut broken = Vec::new();
+    let margins = singularity_margins(model, data);
+    for c in 0..NUM_CHAINS {
+        let t = margins.transmission[c];
+        summary.worst_transmission = summary.worst_transmission.min(t);
+        if !at_least(t, limits.min_transmission) {
+            let min = limits.min_transmission;
+            broken.push((
+                1,
+                Limit::Transmission {
+                    chain: c,
+                    value: t,
+                    min,
+                },
+            ));
+        }
+    }
+    let sv = margins.min_singular_value;
+    summary.worst_singular_value = summary.worst_singular_value.min(sv);
+    if !at_least(sv, limits.min_singular_value) {
+        let min = limits.min_singular_value;
+        broken.push((2, Limit::SingularValue { value: sv, min }));
+    }
+    let qddot = data.joint_acceleration(xddot);
+    for j in 0..NUM_CHAINS {
+        let w = data.qdot[j];
+        summary.peak_joint_speed = summary.peak_joint_speed.max(w.abs());
+        summary.peak_joint_acceleration = summary.peak_joint_acceleration.max(qddot[j].abs());
+        if !at_most(w.abs(), limits.joint_speed) {
+            let max = limits.joint_speed;
+            broken.push((
+                3,
+                Limit::JointSpeed {
+                    joint: j,
+                    value: w,
+                    max,
+                },
+            ));
+        }
+    }
+    match dynamics::inverse_dynamics(model, data, xddot) {
+        Err(e) => broken.push((4, Limit::Model(e))),
+        Ok(tau) => {
+            for j in 0..NUM_CHAINS {
+                if tau[j].abs() > summary.peak_torque {
+                    summary.peak_torque = tau[j].abs();
+                    summary.peak_torque_time = time;
+                }
+                if !at_most(tau[j].abs(), limits.torque) {
+                    let (value, max) = (tau[j], limits.torque);
+                    broken.push((
+                        5,
+                        Limit::Torque {
+                            joint: j,
+                            value,
+                            max,
+                        },
+                    ));
+                }
+            }
+        }
+    }
+    broken
 }
 
 /// `value <= max`, false for NaN.
