@@ -1,6 +1,7 @@
 //! Reading the workspace's own Rust sources for the rules of the tree (issue 13: no circle
 //! of imports inside a crate, no function over 100 lines): which files, their code with
-//! comments, literals and test modules blanked out, and the functions in it.
+//! comments and literals blanked out (and test modules, where they do not count), and the
+//! functions in it.
 
 use std::path::{Path, PathBuf};
 
@@ -26,20 +27,36 @@ pub const CRATES: [&str; 15] = [
 /// The `.rs` files under `dir`, leaving out `tests` folders (test code inside `src`).
 pub fn rust_files(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
-    collect(dir, &mut out);
+    collect(dir, &|name| name != "tests", &mut out);
     out.sort();
     out
 }
 
-fn collect(dir: &Path, out: &mut Vec<PathBuf>) {
+/// Every `.rs` file under `dir`, tests, benches and examples included (not `target` or a
+/// hidden folder).
+pub fn all_rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    collect(
+        dir,
+        &|name| name != "target" && !name.starts_with('.'),
+        &mut out,
+    );
+    out.sort();
+    out
+}
+
+fn collect(dir: &Path, enter: &dyn Fn(&str) -> bool, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
     for entry in entries.flatten() {
         let path = entry.path();
         if path.is_dir() {
-            if path.file_name().is_some_and(|n| n != "tests") {
-                collect(&path, out);
+            if path
+                .file_name()
+                .is_some_and(|n| enter(&n.to_string_lossy()))
+            {
+                collect(&path, enter, out);
             }
         } else if path.extension().is_some_and(|e| e == "rs") {
             out.push(path);
@@ -133,10 +150,15 @@ fn lex(chars: &[char], i: usize, inside: Inside) -> (usize, bool, Inside) {
     }
 }
 
-/// `text` with every comment, string and char literal replaced by spaces (line breaks
-/// kept, so lines keep their numbers), and nothing from a test module on (a
-/// `#[cfg(test)]` before a `mod`); a `#[cfg(test)]` on a single item leaves the rest.
+/// [`code`] without test modules: nothing from a `#[cfg(test)]` before a `mod` on (a
+/// `#[cfg(test)]` on a single item leaves the rest).
 pub fn code_only(text: &str) -> String {
+    cut_at_test_module(&code(text))
+}
+
+/// `text` with every comment, string and char literal replaced by spaces (line breaks
+/// kept, so lines keep their numbers).
+pub fn code(text: &str) -> String {
     let chars: Vec<char> = text.chars().collect();
     let mut out = String::with_capacity(text.len());
     let (mut i, mut inside) = (0, Inside::Code);
@@ -147,7 +169,7 @@ pub fn code_only(text: &str) -> String {
         }
         (i, inside) = (i + taken, after);
     }
-    cut_at_test_module(&out)
+    out
 }
 
 fn cut_at_test_module(code: &str) -> String {
@@ -179,7 +201,8 @@ pub struct Function {
     pub lines: usize,
 }
 
-/// The functions with a body in `code` (the output of [`code_only`]), nested ones too.
+/// The functions with a body in `code` (the output of [`code`] or [`code_only`]), nested
+/// ones too.
 pub fn functions(code: &str) -> Vec<Function> {
     let chars: Vec<char> = code.chars().collect();
     let mut line_at = Vec::with_capacity(chars.len());

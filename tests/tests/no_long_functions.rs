@@ -1,10 +1,11 @@
-//! Issue 13's rule "no function over 100 lines" (the developers' guide: about 100), in the
-//! code of every crate of the workspace, test code left out: a function that long does
-//! several things, and the reader of a plan-then-execute tree should see them named.
+//! Issue 13's rule "no function over 100 lines" (the developers' guide: about 100), in
+//! every crate of the workspace, its tests, benches and examples included: a function that
+//! long does several things, and the reader of a plan-then-execute tree should see them
+//! named.
 
 use std::path::Path;
 
-use dualv_tests::source_scan::{code_only, functions, rust_files, Function, CRATES};
+use dualv_tests::source_scan::{all_rust_files, code, code_only, functions, Function, CRATES};
 
 /// The longest a function may be, from its `fn` line to its closing brace.
 const MAX_LINES: usize = 100;
@@ -17,9 +18,10 @@ fn issue_13_no_function_is_over_100_lines() {
     for krate in CRATES {
         let src = root.join(krate);
         assert!(src.is_dir(), "{} is not a folder", src.display());
-        for file in rust_files(&src) {
+        let crate_root = src.parent().unwrap();
+        for file in all_rust_files(crate_root) {
             let text = std::fs::read_to_string(&file).unwrap();
-            for f in functions(&code_only(&text)) {
+            for f in functions(&code(&text)) {
                 seen += 1;
                 if f.lines > MAX_LINES {
                     let at = file.strip_prefix(&root).unwrap_or(&file).display();
