@@ -267,16 +267,16 @@ run_group() {
     local group="$1"
     shift
     local args=(--config mutants.toml --output "$out_root/$group")
-    local env_args=()
+    # Without debuginfo each mutant's build is about a quarter shorter (model group, 2
+    # shared cores: 30-34 s against 40-47 s), and the same tests at the same opt-level
+    # judge it. In place, the worktree's target then holds its test builds without
+    # debuginfo, hence the worktree of its own: a plain cargo test there would rebuild them
+    # once (CARGO_PROFILE_TEST_DEBUG=true keeps them).
+    local env_args=("CARGO_PROFILE_TEST_DEBUG=${CARGO_PROFILE_TEST_DEBUG:-false}")
     if [ "${MUTANTS_IN_PLACE:-0}" = 1 ]; then
         args+=(--in-place)
     else
         args+=(--jobs "$jobs")
-        # The scratch copy builds everything anew anyway: without debuginfo each mutant's
-        # build is about a quarter shorter (model group, 2 shared cores: 30-34 s against
-        # 40-47 s), and the same tests at the same opt-level judge it. Not in place, where
-        # it would flip the worktree's own target between two settings.
-        env_args+=("CARGO_PROFILE_TEST_DEBUG=${CARGO_PROFILE_TEST_DEBUG:-false}")
     fi
     local p
     for p in $(packages_of "$group"); do args+=(--package "$p"); done
