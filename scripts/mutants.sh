@@ -226,6 +226,16 @@
 #   asserts); the preparation's point is that the runtime does it after sending the torque,
 #   a cost. Its `!=` twin is killed: a preparation used for another reference gives wrong
 #   bits (`a_tick_with_another_reference_ignores_the_preparation`).
+# Found by the trajectory group's whole run (12-24 night and 12-25):
+# - core/trajectory/src/spec.rs, `default_start` -> [0.0; 3]: the function returns
+#   [0.0, 0.0, 0.0], the same array. (Its other mutants are killed by
+#   `issue_15_a_program_without_a_start_starts_at_home` in core/trajectory/tests/programs.rs.)
+# - core/trajectory/src/strategies.rs, `config`'s three "delete field" mutants (`cases`,
+#   `rng_seed`, `failure_persistence`): mutants.toml excludes the proptest configuration
+#   ('ProptestConfig'), but cargo-mutants 27.1.0 applies no name filter to struct-field
+#   deletions (sourcefrog/cargo-mutants#632; its fix, #634, is not in 27.1.0), so they
+#   are still generated. Each only runs other or more random cases, which the tests pass.
+
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
