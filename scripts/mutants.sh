@@ -20,9 +20,10 @@
 # missed or times out.
 # A run stopped part-way (a whole group takes 30 min to 3 h) continues with the same
 # MUTANTS_OUT and MUTANTS_ARGS=--iterate, on the same commit: cargo-mutants then skips what
-# the earlier pieces caught or found unviable (previously_caught.txt keeps the caught ones,
-# mutants.out.old the last piece) and tests the rest, the missed ones again. The group's
-# figures are then caught.txt plus previously_caught.txt.
+# the earlier pieces caught or found unviable (previously_caught.txt lists both together,
+# mutants.out.old holds the last piece) and tests the rest, the missed ones again: keep
+# each piece's summary line for the figures. Stop a piece with Ctrl-C, which puts the
+# mutated file back.
 #
 # Notes on survivors: each missed mutant is either killed by a test (named in the README
 # section) or listed here as equivalent to the original, with the reason.
