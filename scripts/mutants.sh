@@ -52,6 +52,10 @@
 #   integrate `max_step > 0.0` -> `>=` or `==`: not equivalent, but they time out rather
 #   than fail (a million times the steps, or usize::MAX steps for a zero max_step): the tests
 #   do not pass, and cargo-mutants reports a timeout.
+# - core/model/src/params.rs, `Model::dual_v` -> Default::default(): `Default for Model` is
+#   `dual_v()`, so the mutant calls itself forever; at opt-level 2 the tail call becomes a
+#   loop, and the first test that builds a model hangs instead of overflowing its stack: a
+#   timeout, not a pass.
 # - harness/src/exchange.rs, `<impl Exchanged for f64>::get_stored` and `set_stored` -> None:
 #   the batch then takes the buffered path, which moves the same bits (an unconverted Real
 #   is passed as it is there too, `from_store`); the direct path saves the copy, a cost.
