@@ -212,11 +212,11 @@
 #   for one word, or one is kept for several, where `allows_prepared` never reads it):
 #   every read then tests each reference's word, with the same answer (a cost; the
 #   common word's test itself is killed by the issue 13 rule test).
-# - fmu/glue/src/error.rs, `CallError::status`'s arm for a model failure deleted (not
-#   killed): it makes a model's Discard outside fmi2DoStep an fmi2Error. No model of the
-#   project returns a Discard anywhere but in its step, whose own path in the glue turns it
-#   into fmi2Discard before any refusal; which status such a Discard should give is the
-#   question to settle (with a test model) before the arm can be tested.
+# - fmu/glue/src/error.rs, `CallError::status`'s arm for a model failure deleted: it made a
+#   model's Discard outside fmi2DoStep an fmi2Error. Settled on 12-25 as fmi2Discard with
+#   the instance left in its state (FMI 2.0, 2.1.3, allows a Discard from other calls in
+#   co-simulation), and killed since by
+#   `issue_15_a_model_discard_outside_a_step_is_a_discard_and_the_instance_goes_on`.
 # - harness/src/main.rs, `progress: !self.no_progress` with the `!` deleted (not killed):
 #   indicatif draws the bar only on a terminal, and no test runs the binary on one.
 # Found by the --in-diff runs of the 12-24 night:

@@ -13,11 +13,15 @@ use crate::variable::ModelInfo;
 /// Why a model refused a call. The glue logs `message` in the category of the status.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ModelFailure {
-    /// fmi2Discard: the step was not taken, the values are those before it.
+    /// fmi2Discard: the call was not done and the values are those before it. From
+    /// fmi2DoStep the instance then waits for the master's decision (stepFailed); from
+    /// any other call (FMI 2.0, 2.1.3: the slave cannot give what was asked) the instance
+    /// stays in its state and goes on.
     Discard {
         /// What happened.
         message: String,
-        /// Whether the model cannot go on at all (reported as fmi2Terminated).
+        /// Whether the model cannot go on at all (reported as fmi2Terminated; read only
+        /// for fmi2DoStep).
         terminate: bool,
     },
     /// fmi2Error: this instance needs fmi2Reset or fmi2SetFMUstate.

@@ -329,6 +329,27 @@ fn a_panic_becomes_an_error_with_a_message() {
     assert_eq!(f.step(0.0, 0.1), OK);
 }
 
+/// FMI 2.0 (2.1.3) allows fmi2Discard from other calls than fmi2DoStep in co-simulation
+/// (e.g. when the slave cannot give what was asked); it is not an error, so the instance
+/// must not be put in the Error state, where only fmi2Reset and fmi2SetFMUstate help.
+#[test]
+fn issue_15_a_model_discard_outside_a_step_is_a_discard_and_the_instance_goes_on() {
+    let m = Messages::default();
+    let f = Fmu::new(&m);
+    f.init();
+    assert_eq!(f.set_real(VR_PANIC, 2.0), DISCARD);
+    let msg = last_message(&m);
+    assert!(msg.contains("discard requested"), "{msg}");
+    assert!(m
+        .lock()
+        .unwrap()
+        .iter()
+        .any(|x| x.0 == DISCARD && x.1 == "logStatusDiscard" && x.2.contains("discard requested")));
+    assert_eq!(f.set_real(VR_U, 1.0), OK);
+    assert_eq!(f.step(0.0, 0.1), OK, "{}", last_message(&m));
+    assert_eq!(f.get_real(VR_Y), (OK, 0.2));
+}
+
 #[test]
 fn discard_then_status_queries_and_terminate() {
     let m = Messages::default();

@@ -8,8 +8,8 @@ use std::sync::{Arc, Mutex, Weak};
 use dualv_fmi2::ffi::*;
 use dualv_fmi2::*;
 
-/// y' = k u, plus one variable of every other type; panics on demand (vr 9) to test the
-/// catch_unwind path.
+/// y' = k u, plus one variable of every other type; panics on demand (vr 9 set to 1) to
+/// test the catch_unwind path, and discards on demand (vr 9 set to 2).
 #[derive(Clone, Debug)]
 pub struct Integrator {
     pub k: f64,
@@ -167,7 +167,7 @@ const VARS: &[Variable] = &[
         start: Start::Real(0.0),
         unit: None,
         display_unit: None,
-        description: "panics when set to 1",
+        description: "panics when set to 1, discards the call when set to 2",
         depends_on: &[],
         initial_depends_on: InitialDependencies::Knowns,
         min: None,
@@ -239,6 +239,12 @@ impl Model for Integrator {
             }
             VR_U => self.u = value,
             VR_PANIC if value == 1.0 => panic!("boom requested"),
+            VR_PANIC if value == 2.0 => {
+                return Err(ModelFailure::Discard {
+                    message: "discard requested".into(),
+                    terminate: false,
+                })
+            }
             _ => {}
         }
         Ok(())
