@@ -217,8 +217,9 @@
 #   the instance left in its state (FMI 2.0, 2.1.3, allows a Discard from other calls in
 #   co-simulation), and killed since by
 #   `issue_15_a_model_discard_outside_a_step_is_a_discard_and_the_instance_goes_on`.
-# - harness/src/main.rs, `progress: !self.no_progress` with the `!` deleted (not killed):
-#   indicatif draws the bar only on a terminal, and no test runs the binary on one.
+# - harness/src/main.rs, `progress: !self.no_progress` with the `!` deleted: indicatif
+#   draws the bar only on a terminal, where no test runs the binary; killed since (12-25)
+#   by `issue_15_no_progress_turns_the_bar_off_and_its_absence_on`, on the option itself.
 # Found by the --in-diff runs of the 12-24 night:
 # - harness/src/master.rs, `Run::prove_point` -> None: no proven point, so every point runs
 #   the checked loop, which makes the same calls in the same order and moves the same bits

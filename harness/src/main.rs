@@ -382,3 +382,29 @@ fn main() -> ExitCode {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run_args(no_progress: bool) -> RunArgs {
+        RunArgs {
+            start_time: None,
+            stop_time: None,
+            step: None,
+            output: Vec::new(),
+            input: None,
+            algorithm: AlgorithmArg::GaussSeidel,
+            log: None,
+            no_progress,
+        }
+    }
+
+    /// The bar is drawn only on a terminal, where no test runs; what the flag decides is
+    /// the option the master reads.
+    #[test]
+    fn issue_15_no_progress_turns_the_bar_off_and_its_absence_on() {
+        assert!(!run_args(true).options().progress);
+        assert!(run_args(false).options().progress);
+    }
+}
