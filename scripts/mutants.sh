@@ -241,6 +241,12 @@
 #   ('ProptestConfig'), but cargo-mutants 27.1.0 applies no name filter to struct-field
 #   deletions (sourcefrog/cargo-mutants#632; its fix, #634, is not in 27.1.0), so they
 #   are still generated. Each only runs other or more random cases, which the tests pass.
+# Found by the fmu and model groups' whole runs (12-25, at bbdc361):
+# - fmu/controller/src/limits.rs, `quoted`: `end -= 1` -> `/=` never leaves a byte that is
+#   not a character boundary (end stays where it is): a timeout, not a pass.
+# - fmu/controller/src/controller.rs, do_step's tick loop `<` -> `>`: once a tick lies past
+#   the step's cutoff the loop runs ticks for ever (its `<=` twin is in the notes above):
+#   a timeout, not a pass.
 
 set -euo pipefail
 cd "$(dirname "$0")/.."
