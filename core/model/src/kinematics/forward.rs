@@ -199,8 +199,39 @@ fn step_length(step: &Pose, ell: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::step_length;
-    use crate::types::Pose;
+    use super::{residual_and_jacobian, step_length};
+    use crate::params::Model;
+    use crate::types::{Planar, Pose, NUM_CHAINS};
+
+    /// Issue 15 (`len > 0.0` -> `>=` survived): a coupler of zero length, a plate tip on
+    /// its elbow, has no direction. Its row of the constraint Jacobian is zero and its
+    /// residual is -L2, not NaN, so a Gauss-Newton iterate that lands there can go on; the
+    /// other chains' rows are their unit coupler directions.
+    #[test]
+    fn issue_15_a_tip_on_its_elbow_gives_a_zero_row_not_nan() {
+        let model = Model::dual_v();
+        // At theta = 0 the tip offsets are the attachments, exactly.
+        let x = Pose::new(0.0, 0.0, 0.0);
+        let tip = |i: usize| {
+            let p = model.chains[i].attachment;
+            Planar::new(p[0], p[1])
+        };
+        let mut elbows = [Planar::zeros(); NUM_CHAINS];
+        for (i, elbow) in elbows.iter_mut().enumerate() {
+            // Chain 0's elbow on its tip; the others one coupler length to the right of it.
+            *elbow = tip(i) + Planar::new(if i == 0 { 0.0 } else { 0.5 }, 0.0);
+        }
+        let (g, jac) = residual_and_jacobian(&model, &elbows, &x);
+        assert_eq!(g[0], -model.chains[0].coupler.length);
+        assert_eq!([jac[(0, 0)], jac[(0, 1)], jac[(0, 2)]], [0.0; 3]);
+        for i in 1..NUM_CHAINS {
+            assert_eq!(g[i], 0.5 - model.chains[i].coupler.length, "chain {i}");
+            assert_eq!([jac[(i, 0)], jac[(i, 1)]], [-1.0, 0.0], "chain {i}");
+            let p = model.chains[i].attachment;
+            // n . E r with n = (-1, 0), r = p and E r = (-p_y, p_x).
+            assert_eq!(jac[(i, 2)], p[1], "chain {i}");
+        }
+    }
 
     /// Issue 15 (`step_length`'s sum and range guard survived: FK converges the same with a
     /// slightly wrong length): |(dx, dy, ell dtheta)| on Pythagorean quadruples, in the
