@@ -10,13 +10,11 @@
 
 use nalgebra::{Matrix4x3, Vector4};
 
-use super::{perp, unit, wrap_angle};
+use super::{check_transmission, perp, unit, wrap_angle};
 use crate::error::{Error, Input};
 use crate::params::Model;
 use crate::spd::{gram, Ldlt3};
-use crate::tolerances::{
-    FK_MAX_ITERATIONS, FK_RESIDUAL_LIMIT, FK_STEP_TOLERANCE, SERIAL_SINGULARITY,
-};
+use crate::tolerances::{FK_MAX_ITERATIONS, FK_RESIDUAL_LIMIT, FK_STEP_TOLERANCE};
 use crate::types::{InverseJacobian, Joints, Planar, Pose, NUM_CHAINS};
 
 /// Options of [`forward_kinematics`].
@@ -129,13 +127,7 @@ pub fn forward_kinematics(
     let mut transmissions = [0.0; NUM_CHAINS];
     for i in 0..NUM_CHAINS {
         let row = constraint_jacobian.row(i);
-        let transmission = cranks[i].perp(&Planar::new(row[0], row[1]));
-        if transmission.abs() < SERIAL_SINGULARITY {
-            return Err(Error::SerialSingularity {
-                chain: i,
-                transmission: transmission.abs(),
-            });
-        }
+        let transmission = check_transmission(i, cranks[i].perp(&Planar::new(row[0], row[1])))?;
         if transmission * model.chains[i].elbow.sign() > 0.0 {
             return Err(Error::WrongWorkingMode { chain: i });
         }

@@ -13,11 +13,10 @@
 
 use nalgebra::RowVector3;
 
-use super::{perp, unit, wrap_angle};
+use super::{check_transmission, perp, unit, wrap_angle};
 use crate::data::{ChainState, Data};
 use crate::error::{Error, Input};
 use crate::params::Model;
-use crate::tolerances::SERIAL_SINGULARITY;
 use crate::types::{Joints, Planar, Pose, NUM_CHAINS};
 
 /// Position-level solution of one chain.
@@ -70,8 +69,9 @@ impl Data {
     /// Evaluates the kinematics at pose `x` [m, m, rad] and rate `xdot` [m/s, m/s, rad/s]:
     /// q, Jm, qdot, Jmdot Xdot and the per-chain coupler quantities that the dynamics use.
     ///
-    /// Fails if a chain cannot reach the pose or is within [`SERIAL_SINGULARITY`] of a
-    /// serial singularity; do not read the workspace after an error.
+    /// Fails if a chain cannot reach the pose or is within
+    /// [`crate::tolerances::SERIAL_SINGULARITY`] of a serial singularity; do not read the
+    /// workspace after an error.
     ///
     /// This is the real-time path: besides one sin/cos of theta it spends one atan2 per chain
     /// (for q itself); the crank and coupler directions come from the triangle by square
@@ -131,13 +131,7 @@ impl Data {
             let dn = d * inv_rho;
             let uq = Planar::new(cos_a * dn.x - sin_a * dn.y, sin_a * dn.x + cos_a * dn.y);
             let uphi = (d - uq * l1) * inv_l2;
-            let s = uq.perp(&uphi); // sin(phi - q)
-            if s.abs() < SERIAL_SINGULARITY {
-                return Err(Error::SerialSingularity {
-                    chain: i,
-                    transmission: s.abs(),
-                });
-            }
+            let s = check_transmission(i, uq.perp(&uphi))?; // sin(phi - q)
             let inv_s = 1.0 / s;
             let (inv_l1s, inv_l2s) = (inv_l1 * inv_s, inv_l2 * inv_s);
             let cos_rel = uq.dot(&uphi);

@@ -10,7 +10,23 @@ pub use forward::{forward_kinematics, FkOptions, FkSolution};
 pub use inverse::{chain_position, inverse_kinematics, ChainPosition};
 pub use singularity::{singularity_margins, SingularityMargins};
 
+use crate::error::Error;
+use crate::tolerances::SERIAL_SINGULARITY;
 use crate::types::Planar;
+
+/// `transmission`, |sin(phi_i - q_i)| with its sign, of chain `chain`, or the refusal of a
+/// serial singularity when its magnitude is below [`SERIAL_SINGULARITY`] (a NaN passes:
+/// the callers' inputs were checked finite). One rule for inverse and forward kinematics.
+#[inline]
+pub(crate) fn check_transmission(chain: usize, transmission: f64) -> Result<f64, Error> {
+    if transmission.abs() < SERIAL_SINGULARITY {
+        return Err(Error::SerialSingularity {
+            chain,
+            transmission: transmission.abs(),
+        });
+    }
+    Ok(transmission)
+}
 
 /// u(a) = (cos a, sin a).
 pub(crate) fn unit(angle: f64) -> Planar {
@@ -49,8 +65,31 @@ fn wrap_out_of_range(angle: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::wrap_angle;
+    use super::{check_transmission, wrap_angle};
+    use crate::error::Error;
+    use crate::tolerances::SERIAL_SINGULARITY;
     use core::f64::consts::PI;
+
+    /// Issue 15 (the guards' `<` -> `<=` survived in forward.rs and inverse.rs: no pose
+    /// gives a transmission of exactly 1e-6): a transmission of magnitude
+    /// SERIAL_SINGULARITY passes with its sign, the next float below it is refused with
+    /// its chain and magnitude.
+    #[test]
+    fn issue_15_a_transmission_below_the_serial_singularity_is_refused_and_at_it_passes() {
+        let below = SERIAL_SINGULARITY.next_down();
+        for sign in [1.0, -1.0] {
+            let at = sign * SERIAL_SINGULARITY;
+            assert_eq!(check_transmission(2, at), Ok(at));
+            assert_eq!(
+                check_transmission(2, sign * below),
+                Err(Error::SerialSingularity {
+                    chain: 2,
+                    transmission: below
+                })
+            );
+        }
+        assert_eq!(check_transmission(1, 0.5), Ok(0.5));
+    }
 
     /// The range is (-pi, pi]: -pi itself wraps to +pi, +pi stays, and the values next to
     /// them are left as they are.
