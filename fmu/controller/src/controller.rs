@@ -14,7 +14,7 @@ use dualv_trajectory::{Program, ProgramSpec, Sample, Timing};
 
 use crate::clock::TickClock;
 use crate::enumerations::{feedforward, timing, ENUMERATIONS};
-use crate::limits::{quoted, MAX_PROGRAM_DURATION, MAX_TICKS_PER_STEP};
+use crate::limits::{exceeds_tick_bound, quoted, MAX_PROGRAM_DURATION, MAX_TICKS_PER_STEP};
 use crate::outputs::{input_index, Output};
 use crate::parameters::Parameters;
 use crate::program_file;
@@ -760,7 +760,7 @@ impl FmiModel for ControllerFmu {
             .running
             .as_ref()
             .map_or(0, |r| r.committed.tick_index());
-        if end > (first + MAX_TICKS_PER_STEP) as f64 {
+        if exceeds_tick_bound(first, end) {
             return Err(too_many_ticks(time, step, &clock, first));
         }
         let running = self.running.as_mut().ok_or_else(Self::not_ready)?;

@@ -9,6 +9,14 @@ pub const MIN_PERIOD: f64 = 1e-6;
 /// longer step returns fmi2Error before any tick runs.
 pub const MAX_TICKS_PER_STEP: u64 = 10_000_000;
 
+/// Whether a step that runs the ticks k with `first` <= k < `end` holds more than
+/// [`MAX_TICKS_PER_STEP`] of them. `end` is the step's cutoff in ticks, a float so that no
+/// step rounds it (see `TickClock::cutoff`); at an integer `end` the last tick is end - 1.
+#[inline]
+pub fn exceeds_tick_bound(first: u64, end: f64) -> bool {
+    end > (first + MAX_TICKS_PER_STEP) as f64
+}
+
 /// Longest program [s]: its feasibility check samples it every 1e-4 s at
 /// fmi2ExitInitializationMode, so one hour is 3.6e7 samples.
 pub const MAX_PROGRAM_DURATION: f64 = 3600.0;
@@ -32,6 +40,21 @@ pub fn quoted(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 15 (do_step's bound `>` -> `>=` survived: only a step of exactly
+    /// MAX_TICKS_PER_STEP ticks tells them apart, and running it takes a minute): a cutoff
+    /// at first + MAX runs ticks first..first + MAX - 1, MAX of them, and passes; any cutoff
+    /// past it runs one more and is refused.
+    #[test]
+    fn issue_15_a_step_of_exactly_the_tick_bound_passes_and_one_more_tick_is_refused() {
+        for first in [0, 12_345] {
+            let bound = (first + MAX_TICKS_PER_STEP) as f64;
+            assert!(!exceeds_tick_bound(first, bound), "first {first}");
+            assert!(!exceeds_tick_bound(first, bound - 0.5), "first {first}");
+            assert!(exceeds_tick_bound(first, bound.next_up()), "first {first}");
+            assert!(exceeds_tick_bound(first, bound + 0.5), "first {first}");
+        }
+    }
 
     /// Issue 12 item 15: a 10 MB text is quoted in a few hundred bytes.
     #[test]
