@@ -326,16 +326,21 @@ pub unsafe fn instantiate<M: Model>(
     outcome.unwrap_or(core::ptr::null_mut())
 }
 
-/// fmi2FreeInstance: NULL does nothing; frees the saved FMU states too.
+/// fmi2FreeInstance: NULL does nothing; frees the saved FMU states too. Logged in logCalls
+/// like every other call, before the instance is gone (the importer's logger is valid
+/// until fmi2FreeInstance returns).
 ///
 /// # Safety
 /// As for `call`; `c` is not used afterwards.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     // SAFETY: forwarded contract.
-    if unsafe { instance::<M>(c) }.is_none() {
+    let Some(inst) = (unsafe { instance::<M>(c) }) else {
         return;
-    }
+    };
     let _ = catch_unwind(AssertUnwindSafe(|| {
+        if inst.logger.is_enabled(Category::Calls) {
+            log_call(inst, "fmi2FreeInstance");
+        }
         // SAFETY: `c` is a live instance (checked above) from Box::into_raw; the magic is
         // cleared so that a second free of the same pointer is refused, as far as the
         // memory is still readable.

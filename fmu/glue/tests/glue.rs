@@ -509,6 +509,22 @@ fn issue_15_a_model_event_is_logged_in_log_events() {
     assert!(logged, "{:?}", m.lock().unwrap());
 }
 
+/// Issue 15: fmi2FreeInstance is logged in logCalls like every other call, before the
+/// instance is gone (the importer's logger is valid until the call returns).
+#[test]
+fn issue_15_free_instance_is_logged_in_log_calls() {
+    let m = Messages::default();
+    let f = Fmu::new(&m);
+    let calls = cstr("logCalls");
+    let cats = [ptr(&calls)];
+    // SAFETY: live instance; an array of one valid string.
+    let status = unsafe { entry::set_debug_logging::<M>(f.c, 1, 1, cats.as_ptr()) };
+    assert_eq!(status, OK);
+    drop(f);
+    let freed = (OK, "logCalls".to_string(), "fmi2FreeInstance".to_string());
+    assert_eq!(m.lock().unwrap().last(), Some(&freed));
+}
+
 #[test]
 fn debug_logging_categories() {
     let m = Messages::default();
