@@ -388,3 +388,27 @@ fn issue_15_a_fault_inside_a_long_step_names_the_tick_time() {
         .unwrap_or_else(|| panic!("no fault time in {message}"));
     assert!(t > 0.001 && t < 0.05, "{message}");
 }
+
+/// Issue 15 (the importer's `Drop for Slave` survived deleted: a leaked instance showed
+/// nowhere): dropping a slave frees its instance in every state, and the FMU logs the call
+/// in logCalls while the slave's logger is still alive.
+#[test]
+fn issue_15_dropping_a_slave_frees_its_instance() {
+    let bin = Binary::load(&cdylib_path("dualv_controller_fmu")).unwrap();
+    for initialized in [false, true] {
+        let c = controller(&bin);
+        if initialized {
+            assert_eq!(init(&c), OK);
+            assert_eq!(c.step(0.0, 1e-4), OK);
+        }
+        assert_eq!(c.set_debug_logging(true, &["logCalls"]), OK);
+        let log = c.message_log();
+        drop(c);
+        let freed = (OK, "logCalls".to_string(), "fmi2FreeInstance".to_string());
+        assert_eq!(
+            log.messages().last(),
+            Some(&freed),
+            "initialized {initialized}"
+        );
+    }
+}

@@ -5,7 +5,7 @@
 use core::ffi::{c_char, c_void, CStr};
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use crate::ffi::logger::{callbacks, LogEnvironment};
 use crate::ffi::*;
@@ -32,6 +32,18 @@ pub struct Binary {
 /// One log message: status, category, text.
 pub type Message = (i32, String, String);
 
+/// The messages of one instance, shared with its [`Slave`]: a handle taken before the
+/// slave is dropped still reads what the FMU logged while fmi2FreeInstance ran.
+#[derive(Clone, Debug, Default)]
+pub struct MessageLog(Arc<Mutex<Vec<Message>>>);
+
+impl MessageLog {
+    /// The messages logged so far.
+    pub fn messages(&self) -> Vec<Message> {
+        self.0.lock().map(|m| m.clone()).unwrap_or_default()
+    }
+}
+
 /// An instance of a loaded binary, freed on drop.
 pub struct Slave<'a> {
     bin: &'a Binary,
@@ -39,7 +51,7 @@ pub struct Slave<'a> {
     pub c: fmi2Component,
     // The FMU's logger points at both until `drop` has freed the instance.
     _environment: Box<LogEnvironment>,
-    messages: Box<Mutex<Vec<Message>>>,
+    messages: MessageLog,
 }
 
 /// The sink of the shared C logger: appends the formatted message to the slave's list.
@@ -53,8 +65,8 @@ unsafe extern "C" fn record(
     if user.is_null() || category.is_null() || message.is_null() {
         return;
     }
-    // SAFETY: `user` is the Mutex<Vec<Message>> boxed by Slave, alive while its instance
-    // is; the strings are valid NUL-terminated strings for the duration of the call.
+    // SAFETY: `user` is the Mutex<Vec<Message>> of the slave's MessageLog, an Arc the
+    // slave holds until after fmi2FreeInstance has returned; the strings are valid NUL-terminated strings for the duration of the call.
     unsafe {
         let messages = &*(user as *const Mutex<Vec<Message>>);
         let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
@@ -87,10 +99,10 @@ impl Binary {
         resources: Option<&str>,
         logging_on: bool,
     ) -> Slave<'_> {
-        let messages: Box<Mutex<Vec<Message>>> = Box::default();
+        let messages = MessageLog::default();
         let environment = Box::new(LogEnvironment {
             sink: record,
-            user: (&*messages as *const Mutex<Vec<Message>>).cast_mut().cast(),
+            user: Arc::as_ptr(&messages.0).cast_mut().cast(),
         });
         let callbacks = callbacks(&*environment);
         let name = CString::new(name).unwrap();
@@ -121,7 +133,12 @@ impl Binary {
 impl Slave<'_> {
     /// The messages logged so far.
     pub fn messages(&self) -> Vec<Message> {
-        self.messages.lock().map(|m| m.clone()).unwrap_or_default()
+        self.messages.messages()
+    }
+
+    /// A handle on this instance's messages that outlives it.
+    pub fn message_log(&self) -> MessageLog {
+        self.messages.clone()
     }
 
     /// The text of the last message.
@@ -139,6 +156,25 @@ impl Slave<'_> {
     fn simple(&self, function: fmi2TerminateTYPE) -> i32 {
         // SAFETY: a function of the binary taking only the instance; `c` is this slave's.
         unsafe { function(self.c) }
+    }
+
+    /// fmi2SetDebugLogging(on, categories).
+    pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> i32 {
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap())
+            .collect();
+        let pointers: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: fmi2SetDebugLogging's signature; `pointers` holds categories.len() valid
+        // strings for the call.
+        unsafe {
+            (self.f().set_debug_logging)(
+                self.c,
+                if on { FMI2_TRUE } else { FMI2_FALSE },
+                pointers.len(),
+                pointers.as_ptr(),
+            )
+        }
     }
 
     /// fmi2SetupExperiment(no tolerance, start, stop).
