@@ -118,9 +118,12 @@
 #   the tick due at the point is then run by the step's own loop with the same q, instead
 #   of by `current()` first; the same ticks, values and count (a fault's warning may name
 #   the tick's time instead of the communication point, the same instant).
-# Not killed (not equivalent, too slow to test): do_step's tick bound `end > first + MAX`
-# -> `>=`. It differs only for a step of exactly MAX_TICKS_PER_STEP (1e7) ticks, which a
-# test would have to run (about a minute).
+# - fmu/controller/src/controller.rs, do_step's tick bound `end > first + MAX` -> `>=`: it
+#   differs only for a step of exactly MAX_TICKS_PER_STEP (1e7) ticks, which a test would
+#   have to run (about a minute). Killed since (12-25): the rule is
+#   `limits::exceeds_tick_bound`, whose test
+#   `issue_15_a_step_of_exactly_the_tick_bound_passes_and_one_more_tick_is_refused` passes
+#   a cutoff of exactly first + MAX.
 # - fmu/controller/src/controller.rs, do_step's tick loop `<` -> `<=`: `end` is the cutoff,
 #   the tick periods minus TICK_TOLERANCE, so it is an integer (where the two differ) only
 #   for a step ending exactly TICK_TOLERANCE periods after a tick, which no grid gives.
@@ -143,8 +146,10 @@
 #   already refused.
 # - core/model/src/kinematics/forward.rs and inverse.rs (`Data::update`), the
 #   serial-singularity guards `< SERIAL_SINGULARITY` -> `<=`: differ only for a
-#   transmission of exactly 1e-6 (not killed: no test builds a pose or encoder angles that
-#   give that float; `==` is killed in both).
+#   transmission of exactly 1e-6, which no pose or encoder angles in a test give. Killed
+#   since (12-25): both call `kinematics::check_transmission`, whose test
+#   `issue_15_a_transmission_below_the_serial_singularity_is_refused_and_at_it_passes`
+#   passes exactly 1e-6 and refuses the next float below.
 # - harness/src/instance.rs, `note_prepared`'s guard `self.id == 0` -> `!= 0`: every table
 #   read from a model description has an id of 1 or more, so the mutant sends all of them
 #   to `note_set`, which notes the same bits (a cost); the one table with id 0, the
@@ -166,8 +171,9 @@
 #   where only hypot is right. `sum < 1e280` -> `<=` differs at exactly 1e280, where the
 #   two agree as well.
 # - core/model/src/kinematics/forward.rs, `residual_and_jacobian`'s `len > 0.0` -> `>=`
-#   (not killed): differs only when a Gauss-Newton iterate puts a plate tip exactly on its
-#   elbow, a coupler of zero length.
+#   differs only when a Gauss-Newton iterate puts a plate tip exactly on its elbow, a
+#   coupler of zero length. Killed since (12-25) by
+#   `issue_15_a_tip_on_its_elbow_gives_a_zero_row_not_nan`, which calls the function there.
 # - harness/src/instance.rs, `before_get`'s `any_set && !approved(..)` -> `||`: with nothing
 #   set, every read is allowed either way; the mutant runs the per-reference check (which
 #   allows it) and remembers an approval with no input bits, which no later state matches
@@ -184,10 +190,10 @@
 # - core/trajectory/src/shape.rs, `powi`: `n < 0` -> `n <= 0`. For n = 0 the loop does not
 #   run and the result is 1 whichever base it starts from.
 # - fmu/glue/src/importer.rs (test support), `Drop for Slave`: the body deleted, or its
-#   `!self.c.is_null()` inverted (not killed). Either leaks the tests' FMU instance (the
-#   inverted guard also passes NULL to fmi2FreeInstance, which ignores it); nothing a
-#   test can see without a count of live instances inside the FMU, which the product's
-#   binaries should not export for the sake of their tests.
+#   `!self.c.is_null()` inverted, leaked the tests' FMU instance, which nothing saw.
+#   Killed since (12-25): fmi2FreeInstance is logged in logCalls (as every other call),
+#   and `issue_15_dropping_a_slave_frees_its_instance` (fmu/controller/tests/abi.rs)
+#   reads that message from a log kept past the drop.
 # - fmu/controller/src/controller.rs, the planned reads' fast paths (the --in-diff run of
 #   the 12-24 late changes): `pending_samples` -> false or any of its arms deleted (the
 #   batch then takes `pending_reals`, which reads the same sample), `get_planned_reals`'
@@ -247,6 +253,9 @@
 # - fmu/controller/src/controller.rs, do_step's tick loop `<` -> `>`: once a tick lies past
 #   the step's cutoff the loop runs ticks for ever (its `<=` twin is in the notes above):
 #   a timeout, not a pass.
+# - fmu/plant/src/plant.rs, do_step's sub-step bound `n > MAX_SUBSTEPS_PER_STEP` -> `==`:
+#   a step that needs more than the bound is then integrated, 1e7 RK4 sub-steps and more:
+#   a timeout, not a pass (`>=` is killed by the test of exactly the bound).
 
 set -euo pipefail
 cd "$(dirname "$0")/.."
