@@ -1503,11 +1503,20 @@ mod tests {
                 assert_eq!(refused, !allowed, "{refs:?} after {subset:b}");
             }
         }
-        // And by hand: after input 66 alone, 101 and 102 may be read, 100 and 103 not.
-        let mut table = wide_table(5);
-        table.note_set(Space::Real, &[66]);
-        let allowed = [100, 101, 102, 103].map(|r| table.allows(Space::Real, r));
-        assert_eq!(allowed, [false, true, true, false]);
+        // And by hand: after input 66 alone, set by reference or prepared, 101 and 102 may
+        // be read, 100 and 103 not (issue 15: the prepared Set's `*w |= b` -> `&=` past one
+        // word noted no input, and the comparison above, which reads the same noted bits,
+        // passed).
+        for prepared in [false, true] {
+            let mut table = wide_table(5);
+            if prepared {
+                table.note_prepared(&table.prepare(Space::Real, &[66]));
+            } else {
+                table.note_set(Space::Real, &[66]);
+            }
+            let allowed = [100, 101, 102, 103].map(|r| table.allows(Space::Real, r));
+            assert_eq!(allowed, [false, true, true, false], "prepared {prepared}");
+        }
     }
 
     /// Issue 13 (the proven point's probe, `Feedthrough::at_step_start`, with its word count
