@@ -256,6 +256,14 @@
 # - fmu/plant/src/plant.rs, do_step's sub-step bound `n > MAX_SUBSTEPS_PER_STEP` -> `==`:
 #   a step that needs more than the bound is then integrated, 1e7 RK4 sub-steps and more:
 #   a timeout, not a pass (`>=` is killed by the test of exactly the bound).
+# Found by the harness group's whole run (12-25, at d62eb22):
+# - harness/src/order.rs, `find_algebraic_loop`'s `*next += 1` -> `*= 1`: the search then
+#   visits the first successor for ever (found on 12-18, not noted here until now): a
+#   timeout, not a pass.
+# - harness/src/instance.rs, `note_prepared`'s multi-word `*w |= b` -> `&=` (more than 64
+#   inputs): killed since by the by-hand part of
+#   `issue_15_prepared_references_follow_the_rule_past_64_inputs`, which sets an input
+#   past bit 64 prepared as well as by reference.
 
 set -euo pipefail
 cd "$(dirname "$0")/.."
