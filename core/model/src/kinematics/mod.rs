@@ -14,8 +14,8 @@ use crate::error::Error;
 use crate::tolerances::SERIAL_SINGULARITY;
 use crate::types::Planar;
 
-/// `transmission`, |sin(phi_i - q_i)| with its sign, of chain `chain`, or the refusal of a
-/// serial singularity when its magnitude is below [`SERIAL_SINGULARITY`] (a NaN passes:
+/// The transmission sin(phi_i - q_i) of chain `chain`, returned as it is, or the refusal of
+/// a serial singularity when its magnitude is below [`SERIAL_SINGULARITY`] (a NaN passes:
 /// the callers' inputs were checked finite). One rule for inverse and forward kinematics.
 #[inline]
 pub(crate) fn check_transmission(chain: usize, transmission: f64) -> Result<f64, Error> {
