@@ -44,6 +44,23 @@ impl MessageLog {
     }
 }
 
+/// Texts as the C array of strings an fmi2 function takes, valid while this lives.
+struct CStrings {
+    _owned: Vec<CString>,
+    pointers: Vec<*const c_char>,
+}
+
+impl CStrings {
+    fn new(texts: &[&str]) -> CStrings {
+        let owned: Vec<CString> = texts.iter().map(|t| CString::new(*t).unwrap()).collect();
+        let pointers = owned.iter().map(|t| t.as_ptr()).collect();
+        CStrings {
+            _owned: owned,
+            pointers,
+        }
+    }
+}
+
 /// An instance of a loaded binary, freed on drop.
 pub struct Slave<'a> {
     bin: &'a Binary,
@@ -66,7 +83,8 @@ unsafe extern "C" fn record(
         return;
     }
     // SAFETY: `user` is the Mutex<Vec<Message>> of the slave's MessageLog, an Arc the
-    // slave holds until after fmi2FreeInstance has returned; the strings are valid NUL-terminated strings for the duration of the call.
+    // slave holds until after fmi2FreeInstance has returned; the strings are valid
+    // NUL-terminated strings for the duration of the call.
     unsafe {
         let messages = &*(user as *const Mutex<Vec<Message>>);
         let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
@@ -160,19 +178,15 @@ impl Slave<'_> {
 
     /// fmi2SetDebugLogging(on, categories).
     pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> i32 {
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|c| CString::new(*c).unwrap())
-            .collect();
-        let pointers: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: fmi2SetDebugLogging's signature; `pointers` holds categories.len() valid
+        let categories = CStrings::new(categories);
+        // SAFETY: fmi2SetDebugLogging's signature; an array of categories.len() valid
         // strings for the call.
         unsafe {
             (self.f().set_debug_logging)(
                 self.c,
                 if on { FMI2_TRUE } else { FMI2_FALSE },
-                pointers.len(),
-                pointers.as_ptr(),
+                categories.pointers.len(),
+                categories.pointers.as_ptr(),
             )
         }
     }
@@ -294,10 +308,10 @@ impl Slave<'_> {
     }
     /// fmi2SetString.
     pub fn set_string(&self, vrs: &[u32], values: &[&str]) -> i32 {
-        let owned: Vec<CString> = values.iter().map(|s| CString::new(*s).unwrap()).collect();
-        let ptrs: Vec<*const c_char> = owned.iter().map(|s| s.as_ptr()).collect();
+        let values = CStrings::new(values);
+        let ptrs = values.pointers.as_ptr();
         // SAFETY: fmi2SetString's signature; arrays of vrs.len() valid strings.
-        unsafe { (self.f().set_string)(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
+        unsafe { (self.f().set_string)(self.c, vrs.as_ptr(), vrs.len(), ptrs) }
     }
     /// fmi2GetFMUstate into `state`.
     pub fn get_state(&self, state: &mut fmi2FMUstate) -> i32 {
